@@ -1,0 +1,21 @@
+# The nook CLI. Commands live in nook_cli so tests can call them; main.cc only forwards argv.
+# apps/procedural/ holds the generator of the bundled demo proxies (`nook asset`).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/procedural/CMakeLists.txt)
+  add_subdirectory(procedural)
+endif()
+
+file(GLOB NOOK_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/command*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/cli_util.cc)
+add_library(nook_cli STATIC ${NOOK_CLI_SOURCES})
+target_include_directories(nook_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(nook_cli PUBLIC nook::core CLI11::CLI11 PRIVATE nook_procedural)
+foreach(module planner renderer evaluation ortho)
+  if(TARGET nook_${module})
+    target_link_libraries(nook_cli PUBLIC nook::${module})
+    string(TOUPPER ${module} upper)
+    target_compile_definitions(nook_cli PUBLIC NOOK_HAVE_${upper}=1)
+  endif()
+endforeach()
+
+add_executable(nook main.cc)
+target_link_libraries(nook PRIVATE nook_cli)

@@ -1,0 +1,26 @@
+# Every third-party library nook uses, found once. All are Debian 12 packages
+# (scripts/install-deps.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(assimp REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PROJ REQUIRED CONFIG)
+find_package(Threads REQUIRED)
+
+# OpenCV: Debian's split packages ship no OpenCVConfig.cmake (only the libopencv-dev meta-package
+# does, and it pulls in VTK and Qt), so link the three modules by name.
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(module core imgproc imgcodecs)
+  find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
+endforeach()
+add_library(nook_opencv INTERFACE)
+target_include_directories(nook_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(nook_opencv INTERFACE ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY}
+                      ${OPENCV_core_LIBRARY})
+add_library(nook::opencv ALIAS nook_opencv)
+
+if(NOOK_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()

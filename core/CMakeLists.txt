@@ -1,0 +1,8 @@
+# nook::core: frames and poses, cameras, meshes and their I/O, the mission file, georeference,
+# ray casting (Embree, private), logging and progress. Depends on no other nook module.
+file(GLOB NOOK_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+nook_add_library(core
+  SOURCES ${NOOK_CORE_SOURCES}
+  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json
+  PRIVATE_DEPS assimp::assimp embree TBB::tbb PROJ::proj Threads::Threads)
+target_compile_definitions(nook_core PRIVATE NOOK_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,295 @@
+#include "core/mesh_io.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/logging.h"
+
+namespace nook {
+namespace fs = std::filesystem;
+
+namespace {
+
+// assimp's OBJ/MTL reader cuts texture names at the first space ("Wood 02.jpg" -> "Wood"), and real
+// exports are full of such names. Read the MTL files' map_Kd lines ourselves to restore them.
+std::map<std::string, std::string> ReadMtlDiffuseMaps(const fs::path& obj_path) {
+  std::map<std::string, std::string> map_by_material;
+  std::ifstream obj(obj_path);
+  std::string line;
+  std::vector<fs::path> libraries;
+  while (std::getline(obj, line)) {
+    if (line.rfind("mtllib", 0) == 0 && line.size() > 7) {
+      std::string name = line.substr(7);
+      while (!name.empty() && (name.back() == '\r' || name.back() == ' ')) name.pop_back();
+      libraries.push_back(obj_path.parent_path() / name);
+    }
+  }
+  for (const fs::path& library : libraries) {
+    std::ifstream mtl(library);
+    std::string material;
+    while (std::getline(mtl, line)) {
+      while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+      const size_t start = line.find_first_not_of(" \t");
+      if (start == std::string::npos) continue;
+      line = line.substr(start);
+      if (line.rfind("newmtl ", 0) == 0) {
+        material = line.substr(7);
+      } else if (line.rfind("map_Kd ", 0) == 0 && !material.empty()) {
+        std::string value = line.substr(7);
+        // Options such as "-s 1 1 1" precede the name; names themselves may contain spaces.
+        while (value.rfind("-", 0) == 0) {
+          std::istringstream options(value);
+          std::string flag;
+          options >> flag;
+          const int arguments = (flag == "-s" || flag == "-o" || flag == "-t") ? 3
+                                : (flag == "-mm") ? 2 : 1;
+          for (int i = 0; i < arguments; ++i) options >> flag;
+          std::getline(options, value);
+          const size_t first = value.find_first_not_of(" \t");
+          value = first == std::string::npos ? "" : value.substr(first);
+        }
+        map_by_material[material] = value;
+      }
+    }
+  }
+  return map_by_material;
+}
+
+std::string LowerExtension(const fs::path& path) {
+  std::string extension = path.extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return extension;
+}
+
+Eigen::Vector3d ToProxyFrame(const aiVector3D& v, const MeshLoadOptions& options) {
+  Eigen::Vector3d p(v.x, v.y, v.z);
+  if (options.up == 'y') p = Eigen::Vector3d(p.x(), -p.z(), p.y());
+  return p * options.unit_scale;
+}
+
+struct SceneCollector {
+  const aiScene* scene;
+  MeshLoadOptions options;
+  std::vector<Eigen::Vector3d> positions;  // double until the origin is known
+  Mesh mesh;
+  std::map<std::string, int> group_index;
+  bool has_normals = false, has_uvs = false, has_colors = false;
+  int skipped_faces = 0;
+
+  int GroupIndex(const std::string& name) {
+    auto [it, inserted] = group_index.emplace(name, static_cast<int>(mesh.groups.size()));
+    if (inserted) mesh.groups.push_back(name);
+    return it->second;
+  }
+
+  void Visit(const aiNode* node, const aiMatrix4x4& parent) {
+    const aiMatrix4x4 transform = parent * node->mTransformation;
+    aiMatrix3x3 normal_transform(transform);
+    normal_transform.Inverse().Transpose();
+    for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+      const aiMesh* source = scene->mMeshes[node->mMeshes[k]];
+      std::string group = node->mName.length ? node->mName.C_Str() : "";
+      if (group.empty() || group == "defaultobject" || node == scene->mRootNode) {
+        group = source->mName.length ? source->mName.C_Str() : "default";
+      }
+      AddMesh(*source, transform, normal_transform, GroupIndex(group));
+    }
+    for (unsigned c = 0; c < node->mNumChildren; ++c) Visit(node->mChildren[c], transform);
+  }
+
+  void AddMesh(const aiMesh& source, const aiMatrix4x4& transform, const aiMatrix3x3& normal_transform,
+               int group) {
+    const int base = static_cast<int>(positions.size());
+    for (unsigned i = 0; i < source.mNumVertices; ++i) {
+      positions.push_back(ToProxyFrame(transform * source.mVertices[i], options));
+      Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+      if (source.HasNormals()) {
+        aiVector3D n = normal_transform * source.mNormals[i];
+        n.Normalize();
+        Eigen::Vector3d nd(n.x, n.y, n.z);
+        if (options.up == 'y') nd = Eigen::Vector3d(nd.x(), -nd.z(), nd.y());
+        normal = nd.cast<float>();
+        has_normals = true;
+      }
+      mesh.normals.push_back(normal);
+      Eigen::Vector2f uv = Eigen::Vector2f::Zero();
+      if (source.HasTextureCoords(0)) {
+        uv = Eigen::Vector2f(source.mTextureCoords[0][i].x, source.mTextureCoords[0][i].y);
+        has_uvs = true;
+      }
+      mesh.uvs.push_back(uv);
+      Eigen::Vector3f color = Eigen::Vector3f::Ones();
+      if (source.HasVertexColors(0)) {
+        const aiColor4D& c = source.mColors[0][i];
+        color = Eigen::Vector3f(c.r, c.g, c.b);
+        has_colors = true;
+      }
+      mesh.colors.push_back(color);
+    }
+    for (unsigned f = 0; f < source.mNumFaces; ++f) {
+      const aiFace& face = source.mFaces[f];
+      if (face.mNumIndices != 3) {
+        ++skipped_faces;
+        continue;
+      }
+      mesh.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
+                                  base + static_cast<int>(face.mIndices[1]),
+                                  base + static_cast<int>(face.mIndices[2]));
+      mesh.triangle_material.push_back(static_cast<int>(source.mMaterialIndex));
+      mesh.triangle_group.push_back(group);
+    }
+  }
+};
+
+std::vector<Material> ReadMaterials(const aiScene& scene, const fs::path& path) {
+  const bool is_obj = LowerExtension(path) == ".obj";
+  const auto mtl_maps = is_obj ? ReadMtlDiffuseMaps(path) : std::map<std::string, std::string>{};
+  std::vector<Material> materials;
+  for (unsigned m = 0; m < scene.mNumMaterials; ++m) {
+    const aiMaterial& source = *scene.mMaterials[m];
+    Material material;
+    aiString name;
+    if (source.Get(AI_MATKEY_NAME, name) == AI_SUCCESS) material.name = name.C_Str();
+    aiColor3D diffuse;
+    if (source.Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) == AI_SUCCESS) {
+      material.diffuse_rgb = Eigen::Vector3f(diffuse.r, diffuse.g, diffuse.b);
+    }
+    aiString texture;
+    if (source.GetTexture(aiTextureType_DIFFUSE, 0, &texture) == AI_SUCCESS ||
+        source.GetTexture(aiTextureType_BASE_COLOR, 0, &texture) == AI_SUCCESS) {
+      material.diffuse_texture_name = texture.C_Str();
+    }
+    if (auto it = mtl_maps.find(material.name); it != mtl_maps.end()) {
+      material.diffuse_texture_name = it->second;
+    }
+    if (!material.diffuse_texture_name.empty()) {
+      if (material.diffuse_texture_name[0] == '*') {
+        material.diffuse_texture = "";  // embedded (GLB): not supported as a file
+      } else {
+        std::string relative = material.diffuse_texture_name;
+        for (char& c : relative) if (c == '\\') c = '/';
+        const fs::path resolved = fs::path(relative).is_absolute() ? fs::path(relative)
+                                                                    : path.parent_path() / relative;
+        material.diffuse_texture = resolved.lexically_normal().string();
+        material.diffuse_texture_found = fs::is_regular_file(resolved);
+      }
+    }
+    materials.push_back(material);
+  }
+  if (materials.empty()) materials.push_back(Material{"default"});
+  return materials;
+}
+
+}  // namespace
+
+Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
+  if (options.up != 'y' && options.up != 'z') {
+    throw InputError(path.string() + ": up axis must be 'y' or 'z'");
+  }
+  if (!(options.unit_scale > 0) || !std::isfinite(options.unit_scale)) {
+    throw InputError(path.string() + ": unit_scale must be a positive number");
+  }
+  if (!fs::exists(path)) throw InputError(path.string() + ": mesh file not found");
+  if (!fs::is_regular_file(path)) throw InputError(path.string() + ": not a regular file");
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw InputError(path.string() + ": mesh file cannot be opened for reading");
+  }
+
+  Assimp::Importer importer;
+  // Keep every triangle as written: no degenerate removal, no vertex welding that could drop
+  // faces, so counts match the file. Triangulate polygons; apply node transforms ourselves.
+  const unsigned flags = aiProcess_Triangulate;
+  const aiScene* scene = importer.ReadFile(path.string(), flags);
+  if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
+    std::string reason = importer.GetErrorString();
+    if (reason.empty()) reason = "unknown error";
+    throw InputError(path.string() + ": cannot read this model (assimp: " + reason + ")");
+  }
+
+  SceneCollector collector{scene, options, {}, {}, {}};
+  collector.mesh.materials = ReadMaterials(*scene, path);
+  collector.Visit(scene->mRootNode, aiMatrix4x4());
+  Mesh& mesh = collector.mesh;
+  if (mesh.triangles.empty()) {
+    throw InputError(path.string() + ": the model holds no triangles" +
+                     (collector.skipped_faces ? " (only points or lines)" : ""));
+  }
+  if (collector.skipped_faces) {
+    NOOK_LOG(kDebug) << path.string() << ": skipped " << collector.skipped_faces << " point/line faces";
+  }
+  if (!collector.has_normals) mesh.normals.clear();
+  if (!collector.has_uvs) mesh.uvs.clear();
+  if (!collector.has_colors) mesh.colors.clear();
+
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const Eigen::Vector3d& p : collector.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  mesh.origin_m = ((lo + hi) / 2).array().round().matrix();
+  mesh.positions.reserve(collector.positions.size());
+  for (const Eigen::Vector3d& p : collector.positions) mesh.positions.push_back((p - mesh.origin_m).cast<float>());
+  mesh.Validate();
+  return mesh;
+}
+
+void MeshBounds(const Mesh& mesh, Eigen::Vector3d* min_m, Eigen::Vector3d* max_m) {
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = -lo;
+  for (const Eigen::Vector3f& p : mesh.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  if (mesh.positions.empty()) lo = hi = Eigen::Vector3f::Zero();
+  *min_m = mesh.origin_m + lo.cast<double>();
+  *max_m = mesh.origin_m + hi.cast<double>();
+}
+
+MeshStatistics ComputeMeshStatistics(const Mesh& mesh) {
+  MeshStatistics stats;
+  stats.triangles = mesh.NumTriangles();
+  stats.vertices = mesh.NumVertices();
+  MeshBounds(mesh, &stats.bounds_min_m, &stats.bounds_max_m);
+  stats.triangles_per_group.assign(mesh.groups.size(), 0);
+  stats.triangles_per_material.assign(mesh.materials.size(), 0);
+
+  // Weld exactly coincident positions so edges are counted across split vertices (OBJ UV seams).
+  std::map<std::tuple<float, float, float>, int> welded;
+  std::vector<int> weld(mesh.positions.size());
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    const Eigen::Vector3f& p = mesh.positions[i];
+    weld[i] = welded.emplace(std::make_tuple(p.x(), p.y(), p.z()), static_cast<int>(welded.size()))
+                  .first->second;
+  }
+  stats.unique_positions = static_cast<int>(welded.size());
+
+  std::map<std::pair<int, int>, int> edge_use;
+  for (int t = 0; t < mesh.NumTriangles(); ++t) {
+    const double area = mesh.TriangleArea(t);
+    stats.area_m2 += area;
+    ++stats.triangles_per_group[mesh.triangle_group[t]];
+    ++stats.triangles_per_material[mesh.triangle_material[t]];
+    const int a = weld[mesh.triangles[t][0]], b = weld[mesh.triangles[t][1]], c = weld[mesh.triangles[t][2]];
+    if (a == b || b == c || a == c || area <= 1e-12) {
+      ++stats.degenerate_triangles;
+      continue;
+    }
+    for (auto [u, v] : {std::pair{a, b}, std::pair{b, c}, std::pair{c, a}}) {
+      ++edge_use[{std::min(u, v), std::max(u, v)}];
+    }
+  }
+  for (const auto& [edge, count] : edge_use) {
+    if (count == 1) ++stats.boundary_edges;
+    if (count >= 3) ++stats.non_manifold_edges;
+  }
+  return stats;
+}
+
+}  // namespace nook

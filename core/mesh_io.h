@@ -1,0 +1,44 @@
+// Loading proxy models with assimp (OBJ/MTL, PLY, glTF/GLB, FBX, DAE, STL, 3DS, IFC 2x3, ...).
+#pragma once
+
+#include <filesystem>
+
+#include "core/mesh.h"
+
+namespace nook {
+
+struct MeshLoadOptions {
+  char up = 'z';            // the file's up axis: 'z' (kept) or 'y' (rotated to Z up: (x,y,z) -> (x,-z,y))
+  double unit_scale = 1.0;  // file units -> metres, applied after the axis change
+};
+
+// Loads every triangle of every mesh in the file, applying node transforms, `up` and
+// `unit_scale`. Groups: the name of the node holding each mesh (OBJ `g`/`o`), else the mesh name.
+// Texture paths are resolved against the model's folder (names with spaces kept whole);
+// Material::diffuse_texture_found says whether the file exists. Points and lines are skipped.
+// The origin is the bounding-box centre rounded to whole metres.
+// Throws nook::InputError naming the file when it is missing, unreadable, in a format or version
+// assimp cannot read (e.g. IFC4), or holds no triangles.
+Mesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& options = {});
+
+// Counts of a mesh's quality problems and extents (nook info).
+struct MeshStatistics {
+  int triangles = 0;
+  int vertices = 0;
+  int unique_positions = 0;  // after welding exactly coincident vertices
+  double area_m2 = 0.0;
+  Eigen::Vector3d bounds_min_m = Eigen::Vector3d::Zero();  // proxy frame
+  Eigen::Vector3d bounds_max_m = Eigen::Vector3d::Zero();
+  int degenerate_triangles = 0;  // zero area or repeated corner
+  int boundary_edges = 0;        // edges of one triangle (after welding)
+  int non_manifold_edges = 0;    // edges of three or more triangles
+  std::vector<int> triangles_per_group;     // parallel to Mesh::groups
+  std::vector<int> triangles_per_material;  // parallel to Mesh::materials
+};
+
+MeshStatistics ComputeMeshStatistics(const Mesh& mesh);
+
+// Axis-aligned bounds of the mesh in the proxy frame.
+void MeshBounds(const Mesh& mesh, Eigen::Vector3d* min_m, Eigen::Vector3d* max_m);
+
+}  // namespace nook

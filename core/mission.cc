@@ -1,0 +1,393 @@
+#include "core/mission.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <fstream>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/json_reader.h"
+#include "core/pose.h"
+
+namespace nook {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const char* ObjectTypeName(ObjectType type) {
+  switch (type) {
+    case ObjectType::kPoint: return "point";
+    case ObjectType::kLine: return "line";
+    case ObjectType::kPlane: return "plane";
+    case ObjectType::kBody: return "body";
+    case ObjectType::kAuto: return "auto";
+  }
+  return "?";
+}
+
+std::vector<Eigen::Vector2d> RegularPrism::Corners() const {
+  // Corner k at bearing rotation + k * 360/sides clockwise from north; reversed to be CCW.
+  std::vector<Eigen::Vector2d> corners;
+  for (int k = 0; k < sides; ++k) {
+    const double bearing = DegToRad(rotation_deg - 360.0 * k / sides);
+    corners.push_back(center_m + radius_m * Eigen::Vector2d(std::sin(bearing), std::cos(bearing)));
+  }
+  return corners;
+}
+
+namespace {
+
+double SignedArea(const std::vector<Eigen::Vector2d>& polygon) {
+  double area = 0;
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    const Eigen::Vector2d& a = polygon[i];
+    const Eigen::Vector2d& b = polygon[(i + 1) % polygon.size()];
+    area += a.x() * b.y() - b.x() * a.y();
+  }
+  return area / 2;
+}
+
+// An XY polygon of 3+ points with a non-zero area, returned counter-clockwise.
+std::vector<Eigen::Vector2d> ReadFootprint(const JsonReader& object, const std::string& key) {
+  std::vector<Eigen::Vector2d> polygon = object.Vector2List(key);
+  if (polygon.size() < 3) {
+    object.FailAt(key, "needs at least 3 points, got " + std::to_string(polygon.size()));
+  }
+  const double area = SignedArea(polygon);
+  if (std::abs(area) < 1e-6) object.FailAt(key, "polygon is degenerate (zero area)");
+  if (area < 0) std::reverse(polygon.begin(), polygon.end());
+  return polygon;
+}
+
+void ReadPhotographicDirection(const JsonReader& object, PhotographicObjectSpec* spec) {
+  if (object.Has("pitch_deg")) spec->pitch_deg = object.InRange("pitch_deg", -90, 90, false);
+  if (object.Has("heading_deg")) spec->heading_deg = object.InRange("heading_deg", -360, 360, false);
+}
+
+void ReadConvergent(const JsonReader& object, PhotographicObjectSpec* spec) {
+  if (!object.Has("convergent")) return;
+  const JsonReader convergent = object.Child("convergent");
+  convergent.ExpectOnlyKeys({"heading_offsets_deg", "pitch_offsets_deg", "corners", "eaves"});
+  if (convergent.Has("heading_offsets_deg")) {
+    spec->convergent.heading_offsets_deg = convergent.NumberList("heading_offsets_deg");
+  }
+  if (convergent.Has("pitch_offsets_deg")) {
+    spec->convergent.pitch_offsets_deg = convergent.NumberList("pitch_offsets_deg");
+  }
+  for (size_t i = 0; i < spec->convergent.heading_offsets_deg.size(); ++i) {
+    if (std::abs(spec->convergent.heading_offsets_deg[i]) >= 90) {
+      convergent.FailAt("heading_offsets_deg[" + std::to_string(i) + "]", "must be in (-90, 90)");
+    }
+  }
+  for (size_t i = 0; i < spec->convergent.pitch_offsets_deg.size(); ++i) {
+    if (std::abs(spec->convergent.pitch_offsets_deg[i]) >= 90) {
+      convergent.FailAt("pitch_offsets_deg[" + std::to_string(i) + "]", "must be in (-90, 90)");
+    }
+  }
+  spec->convergent.corners = convergent.Bool("corners", false);
+  spec->convergent.eaves = convergent.Bool("eaves", false);
+}
+
+void ReadHeights(const JsonReader& object, PhotographicObjectSpec* spec, bool required) {
+  if (required || object.Has("z_min_m")) spec->z_min_m = object.Number("z_min_m");
+  if (required || object.Has("z_max_m")) spec->z_max_m = object.Number("z_max_m");
+  if (spec->z_min_m && spec->z_max_m && !(*spec->z_max_m > *spec->z_min_m)) {
+    std::ostringstream message;
+    message << "= " << *spec->z_max_m << ": must be greater than z_min_m (" << *spec->z_min_m << ")";
+    object.FailAt("z_max_m", message.str());
+  }
+}
+
+PhotographicObjectSpec ReadObject(const JsonReader& object, int index) {
+  object.ExpectObject();
+  PhotographicObjectSpec spec;
+  spec.index = index;
+  spec.json_path = object.path();
+  const std::string type = object.String("type");
+  spec.name = object.String("name", "");
+  const std::set<std::string> common = {"type", "name", "convergent"};
+  auto allowed = [&](std::set<std::string> keys) {
+    keys.insert(common.begin(), common.end());
+    return keys;
+  };
+  if (type == "point") {
+    spec.type = ObjectType::kPoint;
+    object.ExpectOnlyKeys(allowed({"at_m", "ray", "pitch_deg", "heading_deg"}));
+    if (object.Has("at_m") == object.Has("ray")) {
+      object.Fail("a point needs exactly one of \"at_m\" or \"ray\"");
+    }
+    if (object.Has("at_m")) spec.at_m = object.Vector3("at_m");
+    if (object.Has("ray")) {
+      const JsonReader ray = object.Child("ray");
+      ray.ExpectOnlyKeys({"from_m", "dir"});
+      RaySpec ray_spec{ray.Vector3("from_m"), ray.Vector3("dir")};
+      if (ray_spec.direction.norm() < 1e-9) ray.FailAt("dir", "must not be the zero vector");
+      ray_spec.direction.normalize();
+      spec.ray = ray_spec;
+    }
+    ReadPhotographicDirection(object, &spec);
+  } else if (type == "line") {
+    spec.type = ObjectType::kLine;
+    object.ExpectOnlyKeys(allowed({"from_m", "to_m", "pitch_deg", "heading_deg"}));
+    spec.from_m = object.Vector3("from_m");
+    spec.to_m = object.Vector3("to_m");
+    if ((spec.to_m - spec.from_m).norm() < 1e-6) object.FailAt("to_m", "equals from_m (a line needs two distinct points)");
+    ReadPhotographicDirection(object, &spec);
+  } else if (type == "plane") {
+    spec.type = ObjectType::kPlane;
+    object.ExpectOnlyKeys(allowed({"polygon_m", "group"}));
+    if (object.Has("polygon_m") == object.Has("group")) {
+      object.Fail("a plane needs exactly one of \"polygon_m\" or \"group\"");
+    }
+    if (object.Has("group")) {
+      spec.group = object.String("group");
+      if (spec.group.empty()) object.FailAt("group", "must not be empty");
+    } else {
+      spec.polygon_m = object.Vector3List("polygon_m");
+      if (spec.polygon_m.size() < 3) {
+        object.FailAt("polygon_m", "needs at least 3 points, got " + std::to_string(spec.polygon_m.size()));
+      }
+      // Newell's normal: zero for collinear or coincident points.
+      Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+      for (size_t i = 0; i < spec.polygon_m.size(); ++i) {
+        normal += spec.polygon_m[i].cross(spec.polygon_m[(i + 1) % spec.polygon_m.size()]);
+      }
+      if (normal.norm() < 1e-6) object.FailAt("polygon_m", "polygon is degenerate (collinear points, zero area)");
+      normal.normalize();
+      for (size_t i = 0; i < spec.polygon_m.size(); ++i) {
+        const double off_plane = std::abs((spec.polygon_m[i] - spec.polygon_m[0]).dot(normal));
+        const double size = (spec.polygon_m[i] - spec.polygon_m[0]).norm();
+        if (off_plane > std::max(0.05, 0.02 * size)) {
+          std::ostringstream message;
+          message << "point lies " << off_plane << " m off the polygon's plane (must be roughly planar)";
+          object.FailAt("polygon_m[" + std::to_string(i) + "]", message.str());
+        }
+      }
+    }
+  } else if (type == "body") {
+    spec.type = ObjectType::kBody;
+    object.ExpectOnlyKeys(allowed({"regular", "footprint_m", "region_m", "z_min_m", "z_max_m", "top"}));
+    const int definitions = (object.Has("regular") ? 1 : 0) + (object.Has("footprint_m") ? 1 : 0);
+    if (definitions != 1) object.Fail("a body needs exactly one of \"regular\" or \"footprint_m\"");
+    if (object.Has("regular")) {
+      const JsonReader regular = object.Child("regular");
+      regular.ExpectOnlyKeys({"sides", "center_m", "radius_m", "corner_m", "rotation_deg"});
+      RegularPrism prism;
+      prism.sides = regular.Integer("sides");
+      if (prism.sides < 3) regular.FailAt("sides", "= " + std::to_string(prism.sides) + ": must be at least 3");
+      prism.center_m = regular.Vector2("center_m");
+      if (regular.Has("radius_m") == regular.Has("corner_m")) {
+        regular.Fail("needs exactly one of \"radius_m\" or \"corner_m\"");
+      }
+      prism.rotation_deg = regular.Number("rotation_deg", 0.0);
+      if (regular.Has("radius_m")) {
+        prism.radius_m = regular.Positive("radius_m");
+      } else {
+        if (regular.Has("rotation_deg")) regular.FailAt("rotation_deg", "corner_m sets the rotation; give one of them");
+        const Eigen::Vector2d corner = regular.Vector2("corner_m") - prism.center_m;
+        prism.radius_m = corner.norm();
+        if (prism.radius_m < 1e-6) regular.FailAt("corner_m", "coincides with center_m");
+        prism.rotation_deg = RadToDeg(std::atan2(corner.x(), corner.y()));
+      }
+      spec.regular = prism;
+      spec.footprint_m = prism.Corners();
+      ReadHeights(object, &spec, true);
+    } else if (object.Child("footprint_m").value().is_string()) {
+      const std::string value = object.String("footprint_m");
+      if (value != "auto") object.FailAt("footprint_m", "= \"" + value + "\": must be a polygon or \"auto\"");
+      spec.footprint_auto = true;
+      ReadHeights(object, &spec, false);
+    } else {
+      spec.footprint_m = ReadFootprint(object, "footprint_m");
+      ReadHeights(object, &spec, true);
+    }
+    if (object.Has("region_m")) spec.region_m = ReadFootprint(object, "region_m");
+    spec.top = object.Bool("top", false);
+  } else if (type == "auto") {
+    spec.type = ObjectType::kAuto;
+    object.ExpectOnlyKeys(allowed({"region_m", "z_min_m", "z_max_m", "top"}));
+    if (object.Has("region_m")) spec.region_m = ReadFootprint(object, "region_m");
+    ReadHeights(object, &spec, false);
+    spec.top = object.Bool("top", true);
+  } else {
+    object.FailAt("type", "= \"" + type + "\": must be one of point, line, plane, body, auto");
+  }
+  ReadConvergent(object, &spec);
+  return spec;
+}
+
+ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
+  proxy.ExpectOnlyKeys({"path", "up", "unit_scale", "offset_m", "crs"});
+  ProxySpec spec;
+  const std::string relative = proxy.String("path");
+  if (relative.empty()) proxy.FailAt("path", "must not be empty");
+  spec.path = fs::path(relative).is_absolute() ? fs::path(relative) : (mission_dir / relative);
+  spec.path = spec.path.lexically_normal();
+  if (!fs::exists(spec.path)) proxy.FailAt("path", "mesh file not found: " + spec.path.string());
+  if (!fs::is_regular_file(spec.path)) proxy.FailAt("path", "not a regular file: " + spec.path.string());
+  if (!std::ifstream(spec.path)) proxy.FailAt("path", "mesh file cannot be read: " + spec.path.string());
+  const std::string up = proxy.String("up", "z");
+  if (up != "z" && up != "y") proxy.FailAt("up", "= \"" + up + "\": must be \"z\" or \"y\"");
+  spec.up = up[0];
+  if (proxy.Has("unit_scale")) spec.unit_scale = proxy.Positive("unit_scale");
+  if (proxy.Has("offset_m")) spec.offset_m = proxy.Vector3("offset_m");
+  spec.crs = proxy.String("crs", "");
+  return spec;
+}
+
+Camera ReadCamera(const JsonReader& camera) {
+  camera.ExpectOnlyKeys({"preset", "sensor_width_mm", "sensor_height_mm", "focal_length_mm",
+                         "width_px", "height_px", "cx_px", "cy_px", "distortion", "name"});
+  Camera result;
+  if (camera.Has("preset")) {
+    for (const char* key : {"sensor_width_mm", "sensor_height_mm", "focal_length_mm", "width_px", "height_px"}) {
+      if (camera.Has(key)) camera.FailAt(key, "give either \"preset\" or an explicit camera, not both");
+    }
+    try {
+      result = CameraPreset(camera.String("preset"));
+    } catch (const InputError& error) {
+      camera.FailAt("preset", error.what());
+    }
+  } else {
+    result = Camera::FromSensor(camera.String("name", "custom"), camera.Positive("sensor_width_mm"),
+                                camera.Positive("sensor_height_mm"), camera.Positive("focal_length_mm"),
+                                camera.Integer("width_px"), camera.Integer("height_px"));
+    if (result.width_px <= 0) camera.FailAt("width_px", "must be greater than 0");
+    if (result.height_px <= 0) camera.FailAt("height_px", "must be greater than 0");
+  }
+  if (camera.Has("cx_px")) result.cx_px = camera.InRange("cx_px", 0, result.width_px, false);
+  if (camera.Has("cy_px")) result.cy_px = camera.InRange("cy_px", 0, result.height_px, false);
+  if (camera.Has("distortion")) {
+    const JsonReader distortion = camera.Child("distortion");
+    distortion.ExpectOnlyKeys({"k1", "k2", "p1", "p2", "k3"});
+    result.distortion = {distortion.Number("k1", 0), distortion.Number("k2", 0), distortion.Number("p1", 0),
+                         distortion.Number("p2", 0), distortion.Number("k3", 0)};
+  }
+  return result;
+}
+
+Requirements ReadRequirements(const JsonReader& requirements) {
+  requirements.ExpectOnlyKeys({"gsd_m", "side_overlap", "forward_overlap", "min_clearance_m"});
+  Requirements result;
+  result.gsd_m = requirements.Positive("gsd_m");
+  if (result.gsd_m > 1.0) requirements.FailAt("gsd_m", "= " + ShortJson(requirements.value()["gsd_m"]) + ": must be at most 1 m (is it in metres?)");
+  if (requirements.Has("side_overlap")) result.side_overlap = requirements.InRange("side_overlap", 0, 1, true);
+  if (requirements.Has("forward_overlap")) result.forward_overlap = requirements.InRange("forward_overlap", 0, 1, true);
+  if (requirements.Has("min_clearance_m")) result.min_clearance_m = requirements.Positive("min_clearance_m");
+  return result;
+}
+
+FlightSpec ReadFlight(const JsonReader& flight) {
+  flight.ExpectOnlyKeys({"takeoff_m", "speed_mps", "transition_speed_mps", "acceleration_mps2",
+                         "photo_stop_s", "no_fly", "min_altitude_m", "max_altitude_m", "battery_minutes",
+                         "battery_reserve", "max_waypoints", "cost_alpha", "cost_beta", "cost_gamma",
+                         "gimbal_pitch_min_deg", "gimbal_pitch_max_deg", "height_reference"});
+  FlightSpec result;
+  if (flight.Has("takeoff_m")) result.takeoff_m = flight.Vector3("takeoff_m");
+  if (flight.Has("speed_mps")) result.speed_mps = flight.InRange("speed_mps", 0.1, 25, false);
+  if (flight.Has("transition_speed_mps")) result.transition_speed_mps = flight.InRange("transition_speed_mps", 0.1, 25, false);
+  if (flight.Has("acceleration_mps2")) result.acceleration_mps2 = flight.Positive("acceleration_mps2");
+  if (flight.Has("photo_stop_s")) result.photo_stop_s = flight.InRange("photo_stop_s", 0, 60, false);
+  if (flight.Has("no_fly")) {
+    const JsonReader list = flight.Child("no_fly");
+    list.ExpectArray();
+    for (size_t i = 0; i < list.Size(); ++i) {
+      const JsonReader volume = list.Element(i);
+      volume.ExpectOnlyKeys({"polygon_m", "z_min_m", "z_max_m"});
+      NoFlyVolume spec;
+      spec.polygon_m = ReadFootprint(volume, "polygon_m");
+      spec.z_min_m = volume.Number("z_min_m");
+      spec.z_max_m = volume.Number("z_max_m");
+      if (!(spec.z_max_m > spec.z_min_m)) volume.FailAt("z_max_m", "must be greater than z_min_m");
+      result.no_fly.push_back(spec);
+    }
+  }
+  if (flight.Has("min_altitude_m")) result.min_altitude_m = flight.Number("min_altitude_m");
+  result.max_altitude_m = flight.Number("max_altitude_m", 120.0);
+  if (result.min_altitude_m && !(*result.max_altitude_m > *result.min_altitude_m)) {
+    flight.FailAt("max_altitude_m", "must be greater than min_altitude_m");
+  }
+  if (flight.Has("battery_minutes")) result.battery_minutes = flight.Positive("battery_minutes");
+  if (flight.Has("battery_reserve")) result.battery_reserve = flight.InRange("battery_reserve", 0, 1, true);
+  if (flight.Has("max_waypoints")) {
+    result.max_waypoints = flight.Integer("max_waypoints");
+    if (result.max_waypoints < 2) flight.FailAt("max_waypoints", "must be at least 2");
+  }
+  if (flight.Has("cost_alpha")) result.cost_alpha = flight.InRange("cost_alpha", 0, 1e6, false);
+  if (flight.Has("cost_beta")) result.cost_beta = flight.InRange("cost_beta", 0, 1e6, false);
+  if (flight.Has("cost_gamma")) result.cost_gamma = flight.InRange("cost_gamma", 0, 1e6, false);
+  if (flight.Has("gimbal_pitch_min_deg")) result.gimbal_pitch_min_deg = flight.InRange("gimbal_pitch_min_deg", -120, 0, false);
+  if (flight.Has("gimbal_pitch_max_deg")) result.gimbal_pitch_max_deg = flight.InRange("gimbal_pitch_max_deg", 0, 90, false);
+  const std::string height = flight.String("height_reference", "relative");
+  if (height == "relative") result.height_reference = HeightReference::kRelativeToTakeoff;
+  else if (height == "egm96") result.height_reference = HeightReference::kEgm96;
+  else if (height == "ellipsoid") result.height_reference = HeightReference::kEllipsoid;
+  else flight.FailAt("height_reference", "= \"" + height + "\": must be relative, egm96 or ellipsoid");
+  return result;
+}
+
+EvaluationSpec ReadEvaluation(const JsonReader& evaluation) {
+  evaluation.ExpectOnlyKeys({"max_incidence_deg", "min_views", "gsd_tolerance", "min_parallax_deg",
+                             "region_margin_m", "samples_per_m2"});
+  EvaluationSpec result;
+  if (evaluation.Has("max_incidence_deg")) result.max_incidence_deg = evaluation.InRange("max_incidence_deg", 0, 90, false);
+  if (evaluation.Has("min_views")) {
+    result.min_views = evaluation.Integer("min_views");
+    if (result.min_views < 1) evaluation.FailAt("min_views", "must be at least 1");
+  }
+  if (evaluation.Has("gsd_tolerance")) result.gsd_tolerance = evaluation.InRange("gsd_tolerance", 0, 10, false);
+  if (evaluation.Has("min_parallax_deg")) result.min_parallax_deg = evaluation.InRange("min_parallax_deg", 0, 90, false);
+  if (evaluation.Has("region_margin_m")) result.region_margin_m = evaluation.InRange("region_margin_m", 0, 1e4, false);
+  if (evaluation.Has("samples_per_m2")) result.samples_per_m2 = evaluation.Positive("samples_per_m2");
+  return result;
+}
+
+}  // namespace
+
+Mission ParseMission(const json& document, const fs::path& file) {
+  const std::string name = file.string();
+  const JsonReader root(document, name);
+  root.ExpectOnlyKeys({"proxy", "camera", "requirements", "objects", "flight", "evaluation", "render",
+                       "ortho", "name", "description", "version"});
+  Mission mission;
+  mission.file = fs::absolute(file).lexically_normal();
+  mission.raw = document;
+  mission.proxy = ReadProxy(root.Child("proxy"), mission.file.parent_path());
+  mission.camera = ReadCamera(root.Child("camera"));
+  mission.requirements = ReadRequirements(root.Child("requirements"));
+  const JsonReader objects = root.Child("objects");
+  objects.ExpectArray();
+  if (objects.Size() == 0) objects.Fail("must list at least one object (use {\"type\": \"auto\"} to extract them)");
+  for (size_t i = 0; i < objects.Size(); ++i) {
+    mission.objects.push_back(ReadObject(objects.Element(i), static_cast<int>(i)));
+  }
+  if (root.Has("flight")) mission.flight = ReadFlight(root.Child("flight"));
+  if (root.Has("evaluation")) mission.evaluation = ReadEvaluation(root.Child("evaluation"));
+  if (root.Has("render")) mission.render = document["render"];
+  if (root.Has("ortho")) mission.ortho = document["ortho"];
+  return mission;
+}
+
+Mission LoadMission(const fs::path& file) {
+  if (!fs::exists(file)) throw InputError(file.string() + ": mission file not found");
+  const std::string text = ReadFile(file);
+  json document;
+  try {
+    document = json::parse(text);
+  } catch (const json::parse_error& error) {
+    // nlohmann reports the byte offset; turn it into line:column for people.
+    const size_t offset = std::min(error.byte, text.size());
+    int line = 1, column = 1;
+    for (size_t i = 0; i + 1 < offset; ++i) {
+      if (text[i] == '\n') { ++line; column = 1; } else { ++column; }
+    }
+    std::string reason = error.what();
+    const size_t colon = reason.find("syntax error");
+    if (colon != std::string::npos) reason = reason.substr(colon);
+    throw InputError(file.string() + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                     ": invalid JSON: " + reason);
+  }
+  return ParseMission(document, file);
+}
+
+}  // namespace nook

@@ -1,0 +1,159 @@
+// The mission file: what to photograph, with which camera, at which GSD and overlap, how to fly.
+// README.md "Mission file" documents every key; this header is its typed form.
+//
+// All `*_m` coordinates are in the proxy frame (the mesh's own frame after `up` and `unit_scale`,
+// Z up, metres). `proxy.offset_m` + `proxy.crs` place that frame in the world.
+// LoadMission validates everything before any work and throws nook::InputError naming the file,
+// the JSON path of the field, the value and the constraint.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+
+namespace nook {
+
+struct ProxySpec {
+  std::filesystem::path path;  // absolute (resolved against the mission file's folder)
+  char up = 'z';               // 'z' or 'y': the file's up axis
+  double unit_scale = 1.0;     // file units -> metres
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  // proxy frame origin in the CRS
+  std::string crs;             // e.g. "EPSG:32650"; empty when the proxy is not geo-referenced
+};
+
+// Paper Eq. 1: GSD and the overlaps that set structure-line and viewpoint spacing.
+struct Requirements {
+  double gsd_m = 0.0;            // required ground sampling distance (> 0)
+  double side_overlap = 0.5;     // between neighbouring strips, [0, 1); paper: 50 %
+  double forward_overlap = 0.7;  // between neighbouring photos of a strip, [0, 1); paper: 50-75 %
+  double min_clearance_m = 3.0;  // nearest-surface distance every viewpoint and path point keeps
+};
+
+enum class ObjectType { kPoint, kLine, kPlane, kBody, kAuto };
+const char* ObjectTypeName(ObjectType type);
+
+// Extra viewpoints rotated about each surface point (paper 3.4, convergent photography).
+struct ConvergentSpec {
+  std::vector<double> heading_offsets_deg;
+  std::vector<double> pitch_offsets_deg;
+  bool corners = false;  // automatic shots at body corners (half the exterior angle)
+  bool eaves = false;    // automatic upward-limited shots under eaves
+  bool Empty() const {
+    return heading_offsets_deg.empty() && pitch_offsets_deg.empty() && !corners && !eaves;
+  }
+};
+
+// Regular prism footprint: `sides` corners on a circle of `radius_m` about `center_m`, the first
+// at `rotation_deg` clockwise from north (or through `corner_m` when given instead of radius).
+struct RegularPrism {
+  int sides = 0;
+  Eigen::Vector2d center_m = Eigen::Vector2d::Zero();
+  double radius_m = 0.0;
+  double rotation_deg = 0.0;
+  // Footprint corners, counter-clockwise seen from above.
+  std::vector<Eigen::Vector2d> Corners() const;
+};
+
+struct RaySpec {
+  Eigen::Vector3d from_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  // unit
+};
+
+// One entry of `objects[]` (paper 3.2): point, line, plane, body or auto.
+struct PhotographicObjectSpec {
+  ObjectType type = ObjectType::kAuto;
+  int index = 0;              // position in objects[]
+  std::string json_path;      // "objects[3]", for messages
+  std::string name;           // optional user label; "" when none
+  // point: at_m (snapped to the nearest surface point) or a ray intersected with the mesh.
+  std::optional<Eigen::Vector3d> at_m;
+  std::optional<RaySpec> ray;
+  // line: two points snapped to the surface.
+  Eigen::Vector3d from_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d to_m = Eigen::Vector3d::Zero();
+  // point, line: photographic direction overrides.
+  std::optional<double> pitch_deg;
+  std::optional<double> heading_deg;
+  // plane: a polygon (3+ points, roughly planar) or a mesh group.
+  std::vector<Eigen::Vector3d> polygon_m;
+  std::string group;
+  // body: regular or irregular prism, or footprint taken from the proxy ("auto").
+  std::optional<RegularPrism> regular;
+  std::vector<Eigen::Vector2d> footprint_m;  // counter-clockwise after loading
+  bool footprint_auto = false;
+  std::optional<double> z_min_m;  // absent only for footprint "auto" (taken from the mesh)
+  std::optional<double> z_max_m;
+  bool top = false;
+  // auto and footprint "auto": limit to this region (XY polygon); empty = everything.
+  std::vector<Eigen::Vector2d> region_m;
+  ConvergentSpec convergent;
+};
+
+// A user no-fly volume: a vertical prism over an XY polygon between two heights (proxy frame).
+struct NoFlyVolume {
+  std::vector<Eigen::Vector2d> polygon_m;
+  double z_min_m = 0.0;
+  double z_max_m = 0.0;
+};
+
+enum class HeightReference { kRelativeToTakeoff, kEgm96, kEllipsoid };
+
+struct FlightSpec {
+  std::optional<Eigen::Vector3d> takeoff_m;  // default: chosen by the planner beside the model
+  double speed_mps = 3.0;                     // along strips
+  double transition_speed_mps = 5.0;          // between strips
+  double acceleration_mps2 = 1.0;
+  double photo_stop_s = 1.0;                  // hover per photo (stop-and-shoot)
+  std::vector<NoFlyVolume> no_fly;
+  std::optional<double> min_altitude_m;       // relative to take-off
+  std::optional<double> max_altitude_m;       // relative to take-off; default 120 (EU open category)
+  double battery_minutes = 0.0;               // 0: no split by battery
+  double battery_reserve = 0.25;              // fraction kept in reserve, [0, 1)
+  int max_waypoints = 0;                      // 0: no limit
+  // Paper Eq. 3: cost = alpha * horizontal + beta * vertical + gamma * turn angle (rad).
+  double cost_alpha = 1.0;
+  double cost_beta = 3.0;
+  double cost_gamma = 2.0;                    // metres-equivalent per radian of turn
+  double gimbal_pitch_min_deg = -90.0;
+  double gimbal_pitch_max_deg = 30.0;
+  HeightReference height_reference = HeightReference::kRelativeToTakeoff;
+};
+
+struct EvaluationSpec {
+  double max_incidence_deg = 70.0;
+  int min_views = 2;
+  double gsd_tolerance = 0.25;
+  double min_parallax_deg = 5.0;
+  double region_margin_m = 2.0;
+  double samples_per_m2 = 4.0;
+};
+
+struct Mission {
+  std::filesystem::path file;  // the mission file, absolute
+  ProxySpec proxy;
+  Camera camera;
+  Requirements requirements;
+  std::vector<PhotographicObjectSpec> objects;
+  FlightSpec flight;
+  EvaluationSpec evaluation;
+  // Sections later stages own (render, ortho, ...), validated by them; null when absent.
+  nlohmann::json render;
+  nlohmann::json ortho;
+  nlohmann::json raw;  // the file as parsed, for plan.json
+
+  // Stand-off distance d = f_px * GSD (paper Eq. 2).
+  double StandOffDistanceM() const { return camera.DistanceForGsd(requirements.gsd_m); }
+};
+
+// Parses and validates a mission file. Checks the proxy file exists and is readable (it does not
+// load it). Throws nook::InputError "<file>: <json path>: <what is wrong>".
+Mission LoadMission(const std::filesystem::path& file);
+// Same from parsed JSON; `file` names the source in messages and anchors relative paths.
+Mission ParseMission(const nlohmann::json& json, const std::filesystem::path& file);
+
+}  // namespace nook

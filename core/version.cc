@@ -1,0 +1,4 @@
+#include "core/version.h"
+namespace nook {
+const char* Version() { return NOOK_VERSION; }
+}  // namespace nook

@@ -1,0 +1,20 @@
+# One GoogleTest binary per *_test.cc, registered as <module>/<name> (tests/core/camera_test.cc ->
+# core/camera). Each module's tests link that module.
+add_library(nook_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cc)
+target_include_directories(nook_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(nook_test_support PUBLIC nook::core GTest::gtest)
+
+set(NOOK_TEST_MODULES core planner renderer evaluation ortho apps)
+foreach(module ${NOOK_TEST_MODULES})
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
+  foreach(test_source ${tests})
+    get_filename_component(name ${test_source} NAME_WE)
+    string(REGEX REPLACE "_test$" "" name ${name})
+    if(module STREQUAL "apps")
+      set(deps nook_cli nook_procedural)
+    else()
+      set(deps nook::${module})
+    endif()
+    nook_add_test(${module} ${name} SOURCES ${test_source} DEPS ${deps})
+  endforeach()
+endforeach()
