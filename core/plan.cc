@@ -1,0 +1,216 @@
+#include "core/plan.h"
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/json_reader.h"
+
+namespace nook {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using nlohmann::ordered_json;
+
+int Plan::NumViewpoints() const {
+  int count = 0;
+  for (const Strip& strip : strips) count += static_cast<int>(strip.viewpoints.size());
+  return count;
+}
+
+std::vector<const Viewpoint*> Plan::Viewpoints() const {
+  std::vector<const Viewpoint*> all;
+  for (const Strip& strip : strips) {
+    for (const Viewpoint& viewpoint : strip.viewpoints) all.push_back(&viewpoint);
+  }
+  return all;
+}
+
+namespace {
+
+ordered_json Vec(const Eigen::Vector3d& v) { return ordered_json::array({v.x(), v.y(), v.z()}); }
+
+ordered_json CameraToJson(const Camera& camera) {
+  ordered_json c;
+  c["name"] = camera.name;
+  c["width_px"] = camera.width_px;
+  c["height_px"] = camera.height_px;
+  c["focal_px"] = camera.FocalPx();
+  c["fx_px"] = camera.FxPx();
+  c["fy_px"] = camera.FyPx();
+  c["cx_px"] = camera.cx_px;
+  c["cy_px"] = camera.cy_px;
+  c["sensor_width_mm"] = camera.sensor_width_mm;
+  c["sensor_height_mm"] = camera.sensor_height_mm;
+  c["focal_length_mm"] = camera.focal_length_mm;
+  const BrownDistortion& d = camera.distortion;
+  c["distortion"] = ordered_json{{"k1", d.k1}, {"k2", d.k2}, {"p1", d.p1}, {"p2", d.p2}, {"k3", d.k3}};
+  return c;
+}
+
+Camera CameraFromJson(const JsonReader& c) {
+  Camera camera = Camera::FromSensor(c.String("name", "custom"), c.Positive("sensor_width_mm"),
+                                     c.Positive("sensor_height_mm"), c.Positive("focal_length_mm"),
+                                     c.Integer("width_px"), c.Integer("height_px"));
+  camera.cx_px = c.Number("cx_px", camera.cx_px);
+  camera.cy_px = c.Number("cy_px", camera.cy_px);
+  if (c.Has("distortion")) {
+    const JsonReader d = c.Child("distortion");
+    camera.distortion = {d.Number("k1", 0), d.Number("k2", 0), d.Number("p1", 0), d.Number("p2", 0),
+                         d.Number("k3", 0)};
+  }
+  camera.Validate();
+  return camera;
+}
+
+}  // namespace
+
+ordered_json PlanToJson(const Plan& plan) {
+  ordered_json out;
+  out["schema"] = "nook.plan";
+  out["version"] = kPlanSchemaVersion;
+  out["generator"] = plan.generator;
+  out["mission_file"] = plan.mission_file.string();
+  out["mission"] = plan.mission;
+  out["proxy"] = ordered_json{{"path", plan.proxy.path.string()},
+                              {"up", std::string(1, plan.proxy.up)},
+                              {"unit_scale", plan.proxy.unit_scale},
+                              {"offset_m", Vec(plan.proxy.offset_m)},
+                              {"crs", plan.proxy.crs}};
+  out["camera"] = CameraToJson(plan.camera);
+  const Requirements& r = plan.requirements;
+  out["requirements"] = ordered_json{{"gsd_m", r.gsd_m}, {"side_overlap", r.side_overlap},
+                                     {"forward_overlap", r.forward_overlap},
+                                     {"min_clearance_m", r.min_clearance_m}};
+  out["stand_off_m"] = plan.stand_off_m;
+  out["objects"] = plan.objects;
+  ordered_json strips = ordered_json::array();
+  for (const Strip& strip : plan.strips) {
+    ordered_json s;
+    s["id"] = strip.id;
+    s["object"] = strip.object;
+    s["kind"] = strip.kind;
+    s["face"] = strip.face;
+    ordered_json viewpoints = ordered_json::array();
+    for (const Viewpoint& v : strip.viewpoints) {
+      viewpoints.push_back(ordered_json{{"id", v.id}, {"position_m", Vec(v.position_m)},
+                                        {"heading_deg", v.heading_deg}, {"pitch_deg", v.pitch_deg},
+                                        {"target_m", Vec(v.target_m)}, {"distance_m", v.distance_m}});
+    }
+    s["viewpoints"] = std::move(viewpoints);
+    strips.push_back(std::move(s));
+  }
+  out["strips"] = std::move(strips);
+  if (!plan.path.empty()) {
+    ordered_json waypoints = ordered_json::array();
+    for (const Waypoint& w : plan.path) {
+      waypoints.push_back(ordered_json{{"position_m", Vec(w.position_m)}, {"heading_deg", w.heading_deg},
+                                       {"pitch_deg", w.pitch_deg}, {"photo", w.photo},
+                                       {"strip", w.strip}, {"viewpoint", w.viewpoint}});
+    }
+    out["path"] = ordered_json{{"waypoints", std::move(waypoints)}};
+  }
+  ordered_json warnings = ordered_json::array();
+  for (const PlanWarning& w : plan.warnings) {
+    warnings.push_back(ordered_json{{"object", w.object}, {"message", w.message}});
+  }
+  out["warnings"] = std::move(warnings);
+  ordered_json stats = plan.stats;
+  stats["strips"] = plan.strips.size();
+  stats["viewpoints"] = plan.NumViewpoints();
+  out["stats"] = std::move(stats);
+  return out;
+}
+
+Plan PlanFromJson(const json& document, const std::string& source) {
+  const JsonReader root(document, source);
+  root.ExpectObject();
+  if (root.String("schema") != "nook.plan") root.FailAt("schema", "must be \"nook.plan\"");
+  const int version = root.Integer("version");
+  if (version != kPlanSchemaVersion) {
+    root.FailAt("version", "= " + std::to_string(version) + ": this nook reads version " +
+                               std::to_string(kPlanSchemaVersion));
+  }
+  Plan plan;
+  plan.generator = root.String("generator", "nook");
+  plan.mission_file = root.String("mission_file", "");
+  if (root.Has("mission")) plan.mission = document["mission"];
+  const JsonReader proxy = root.Child("proxy");
+  plan.proxy.path = proxy.String("path");
+  plan.proxy.up = proxy.String("up", "z") == "y" ? 'y' : 'z';
+  plan.proxy.unit_scale = proxy.Number("unit_scale", 1.0);
+  if (proxy.Has("offset_m")) plan.proxy.offset_m = proxy.Vector3("offset_m");
+  plan.proxy.crs = proxy.String("crs", "");
+  plan.camera = CameraFromJson(root.Child("camera"));
+  const JsonReader requirements = root.Child("requirements");
+  plan.requirements.gsd_m = requirements.Positive("gsd_m");
+  plan.requirements.side_overlap = requirements.Number("side_overlap", 0.5);
+  plan.requirements.forward_overlap = requirements.Number("forward_overlap", 0.7);
+  plan.requirements.min_clearance_m = requirements.Number("min_clearance_m", 3.0);
+  plan.stand_off_m = root.Number("stand_off_m", plan.camera.DistanceForGsd(plan.requirements.gsd_m));
+  if (root.Has("objects")) plan.objects = document["objects"];
+  const JsonReader strips = root.Child("strips");
+  for (size_t i = 0; i < strips.Size(); ++i) {
+    const JsonReader s = strips.Element(i);
+    Strip strip;
+    strip.id = s.String("id");
+    strip.object = s.Integer("object", -1);
+    strip.kind = s.String("kind", "");
+    strip.face = s.Integer("face", -1);
+    const JsonReader viewpoints = s.Child("viewpoints");
+    for (size_t k = 0; k < viewpoints.Size(); ++k) {
+      const JsonReader v = viewpoints.Element(k);
+      Viewpoint viewpoint;
+      viewpoint.id = v.String("id", strip.id + "_v" + std::to_string(k));
+      viewpoint.position_m = v.Vector3("position_m");
+      viewpoint.heading_deg = v.Number("heading_deg");
+      viewpoint.pitch_deg = v.InRange("pitch_deg", -90, 90, false);
+      viewpoint.target_m = v.Has("target_m") ? v.Vector3("target_m")
+                                             : Eigen::Vector3d(viewpoint.position_m +
+                                                               ViewDirection(viewpoint.heading_deg, viewpoint.pitch_deg));
+      viewpoint.distance_m = v.Number("distance_m", (viewpoint.target_m - viewpoint.position_m).norm());
+      strip.viewpoints.push_back(viewpoint);
+    }
+    plan.strips.push_back(std::move(strip));
+  }
+  if (root.Has("path")) {
+    const JsonReader waypoints = root.Child("path").Child("waypoints");
+    for (size_t i = 0; i < waypoints.Size(); ++i) {
+      const JsonReader w = waypoints.Element(i);
+      Waypoint waypoint;
+      waypoint.position_m = w.Vector3("position_m");
+      waypoint.heading_deg = w.Number("heading_deg", 0);
+      waypoint.pitch_deg = w.Number("pitch_deg", 0);
+      waypoint.photo = w.Bool("photo", false);
+      waypoint.strip = w.String("strip", "");
+      waypoint.viewpoint = w.String("viewpoint", "");
+      plan.path.push_back(waypoint);
+    }
+  }
+  if (root.Has("warnings")) {
+    const JsonReader warnings = root.Child("warnings");
+    for (size_t i = 0; i < warnings.Size(); ++i) {
+      const JsonReader w = warnings.Element(i);
+      plan.warnings.push_back({w.Integer("object", -1), w.String("message", "")});
+    }
+  }
+  if (root.Has("stats")) plan.stats = document["stats"];
+  return plan;
+}
+
+void WritePlan(const Plan& plan, const fs::path& path) {
+  WriteFileAtomically(path, PlanToJson(plan).dump(1) + "\n");
+}
+
+Plan ReadPlan(const fs::path& path) {
+  if (!fs::exists(path)) throw InputError(path.string() + ": plan file not found");
+  json document;
+  try {
+    document = json::parse(ReadFile(path));
+  } catch (const json::parse_error& error) {
+    throw InputError(path.string() + ": invalid JSON: " + error.what());
+  }
+  Plan plan = PlanFromJson(document, path.string());
+  // A relative proxy path is relative to the plan file (hand-edited plans).
+  if (plan.proxy.path.is_relative()) plan.proxy.path = (path.parent_path() / plan.proxy.path).lexically_normal();
+  return plan;
+}
+
+}  // namespace nook

@@ -1,0 +1,13 @@
+// GLSL 3.30 core sources of the renderer's two passes.
+#pragma once
+
+namespace nook::shaders {
+
+// Colour pass: textured, vertex-coloured, sun + ambient, linear output into an sRGB target.
+extern const char* const kColorVertex;
+extern const char* const kColorFragment;
+// Attribute pass (never multisampled): triangle id and z-depth of the nearest surface.
+extern const char* const kAttributeVertex;
+extern const char* const kAttributeFragment;
+
+}  // namespace nook::shaders
