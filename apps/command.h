@@ -30,5 +30,9 @@ Command MakeVersionCommand();
 Command MakeValidateCommand();
 Command MakeInfoCommand();
 Command MakeAssetCommand();
+Command MakePlanCommand();
+Command MakeRenderCommand();
+Command MakeEvaluateCommand();
+Command MakeCompareCommand();
 
 }  // namespace nook::cli

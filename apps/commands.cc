@@ -13,6 +13,10 @@ const std::vector<Command>& Commands() {
       MakeValidateCommand(),
       MakeInfoCommand(),
       MakeAssetCommand(),
+      MakePlanCommand(),
+      MakeRenderCommand(),
+      MakeEvaluateCommand(),
+      MakeCompareCommand(),
       MakeVersionCommand(),
   };
   return commands;

@@ -8,6 +8,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PROJ REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+find_package(exiv2 REQUIRED CONFIG)  # EXIF/XMP of rendered photos
 
 # OpenCV: Debian's split packages ship no OpenCVConfig.cmake (only the libopencv-dev meta-package
 # does, and it pulls in VTK and Qt), so link the three modules by name.

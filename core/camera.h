@@ -39,8 +39,8 @@ struct Camera {
   double PixelWidthMm() const { return sensor_width_mm / width_px; }
   double PixelHeightMm() const { return sensor_height_mm / height_px; }
   // Focal length in pixels: f_mm / pixel size. fx along x, fy along y (equal for square pixels).
-  double FxPx() const { return focal_length_mm / PixelWidthMm(); }
-  double FyPx() const { return focal_length_mm / PixelHeightMm(); }
+  double FxPx() const { return focal_length_mm * width_px / sensor_width_mm; }
+  double FyPx() const { return focal_length_mm * height_px / sensor_height_mm; }
   // The f_px of the paper's d = f_px * GSD: the smaller of fx, fy, so the coarser axis meets the GSD.
   double FocalPx() const;
 

@@ -21,4 +21,4 @@ file(GLOB NOOK_RENDERER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.
 nook_add_library(renderer
   SOURCES ${NOOK_RENDERER_SOURCES}
   PUBLIC_DEPS nook::core
-  PRIVATE_DEPS nook_glad nook::opencv TBB::tbb ${CMAKE_DL_LIBS})
+  PRIVATE_DEPS nook_glad nook::opencv TBB::tbb exiv2lib ${CMAKE_DL_LIBS})

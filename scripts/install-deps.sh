@@ -13,7 +13,9 @@ packages=(
   libproj-dev proj-bin proj-data   # georeference (cs2cs for tests)
   libgdal-dev gdal-bin             # GeoTIFF, OGR checks in tests
   nlohmann-json3-dev libcli11-dev libzip-dev
+  libexiv2-dev                     # EXIF GPS + DJI XMP in rendered JPEGs
   libgtest-dev libgmock-dev
+  colmap                           # tests: colmap model_converter reads our text model (CPU only)
 )
 
 SUDO=""

@@ -1,0 +1,24 @@
+// Pictures of a whole image set: a contact sheet of thumbnails and a bird's-eye overview of the
+// proxy with the flight path and every camera frustum drawn.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/plan.h"
+#include "renderer/renderer.h"
+
+namespace nook {
+
+// Grid of thumbnails (`thumb_width_px` wide, captioned by file stem) of the images that exist;
+// JPEG written atomically. Returns the number of thumbnails.
+int WriteContactSheet(const std::vector<std::filesystem::path>& images, const std::filesystem::path& out,
+                      int thumb_width_px = 192, int columns = 8);
+
+// Renders the proxy from above at an oblique angle framing the model and all viewpoints, draws
+// the path (or the strips in plan order) and the viewpoints' frusta, writes a JPEG atomically.
+void WriteOverview(const Renderer& renderer, const Mesh& mesh, const Plan& plan, const std::filesystem::path& out,
+                   int width_px = 1600, int height_px = 1000);
+
+}  // namespace nook
