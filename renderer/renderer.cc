@@ -110,17 +110,22 @@ struct Renderer::Impl {
 
   void RenderPinhole(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
                      const RenderRequest& request, RenderedImage* out) const {
+    double near_m, far_m;
+    NearFar(world_from_camera, &near_m, &far_m);
+    RenderView(camera.width_px, camera.height_px, world_from_camera,
+               camera.OpenGlProjection(near_m, far_m).cast<float>(), false, request, out);
+  }
+
+  // Draws both passes with a camera frame (OpenCV axes) and a GL projection of the eye frame.
+  void RenderView(int w, int h, const Eigen::Isometry3d& world_from_camera, const Eigen::Matrix4f& projection,
+                  bool orthographic, const RenderRequest& request, RenderedImage* out) const {
     const GladGLContext& g = *gl;
-    const int w = camera.width_px, h = camera.height_px;
     if (w > max_renderbuffer || h > max_renderbuffer) {
       throw Error("image " + std::to_string(w) + " x " + std::to_string(h) + " exceeds this context's limit of " +
                   std::to_string(max_renderbuffer) + " px");
     }
     EnsureFramebuffers(w, h);
-    double near_m, far_m;
-    NearFar(world_from_camera, &near_m, &far_m);
     const Eigen::Matrix4f model_view = ModelView(world_from_camera);
-    const Eigen::Matrix4f projection = camera.OpenGlProjection(near_m, far_m).cast<float>();
     out->width = w;
     out->height = h;
     g.Viewport(0, 0, w, h);
@@ -143,6 +148,7 @@ struct Renderer::Impl {
       g.Uniform3f(g.GetUniformLocation(color_program, "sun_in_view"), sun.x(), sun.y(), sun.z());
       g.Uniform1f(g.GetUniformLocation(color_program, "ambient"), static_cast<float>(options.ambient));
       g.Uniform1i(g.GetUniformLocation(color_program, "shading"), options.shading ? 1 : 0);
+      g.Uniform1i(g.GetUniformLocation(color_program, "orthographic"), orthographic ? 1 : 0);
       g.Uniform1i(g.GetUniformLocation(color_program, "diffuse_texture"), 0);
       const GLint has_texture = g.GetUniformLocation(color_program, "has_texture");
       const GLint diffuse = g.GetUniformLocation(color_program, "diffuse_color");
@@ -311,6 +317,47 @@ RenderedImage Renderer::Render(const Camera& camera, const Eigen::Isometry3d& wo
   RenderedImage pinhole_image;
   impl_->RenderPinhole(pinhole, world_from_camera, request, &pinhole_image);
   return Distort(pinhole_image, pinhole, camera);
+}
+
+OrthographicView OrthographicView::TopDown(double x0, double y0, double x1, double y1, double z,
+                                           double pixel_size_m) {
+  OrthographicView view;
+  view.corner_m = Eigen::Vector3d(x0, y1, z);
+  view.right = Eigen::Vector3d::UnitX();
+  view.down = -Eigen::Vector3d::UnitY();
+  view.pixel_size_m = pixel_size_m;
+  view.width_px = static_cast<int>(std::lround((x1 - x0) / pixel_size_m));
+  view.height_px = static_cast<int>(std::lround((y1 - y0) / pixel_size_m));
+  return view;
+}
+
+RenderedImage Renderer::RenderOrthographic(const OrthographicView& view, const RenderRequest& request) const {
+  NOOK_CHECK(view.width_px > 0 && view.height_px > 0 && view.pixel_size_m > 0) << "empty orthographic view";
+  NOOK_CHECK(std::abs(view.right.norm() - 1) < 1e-9 && std::abs(view.down.norm() - 1) < 1e-9 &&
+             std::abs(view.right.dot(view.down)) < 1e-9) << "orthographic axes must be orthonormal";
+  impl_->context->MakeCurrent();
+  // The camera frame sits on the image plane at the corner: x right, y down, z forward.
+  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  world_from_camera.linear().col(0) = view.right;
+  world_from_camera.linear().col(1) = view.down;
+  world_from_camera.linear().col(2) = view.forward();
+  world_from_camera.translation() = view.corner_m;
+  // Eye (GL) = (x, -y, -z). NDC x = 2x/W' - 1 with W' = width * size; NDC y = 2y/H' - 1 (rows
+  // top-first, as for the perspective projection); depth in [0, range] -> NDC z in [-1, 1].
+  const double w = view.width_px * view.pixel_size_m, h = view.height_px * view.pixel_size_m;
+  const double range = view.depth_range_m;
+  Eigen::Matrix4d projection = Eigen::Matrix4d::Zero();
+  projection(0, 0) = 2 / w;
+  projection(0, 3) = -1;
+  projection(1, 1) = -2 / h;
+  projection(1, 3) = -1;
+  projection(2, 2) = -2 / range;
+  projection(2, 3) = -1;
+  projection(3, 3) = 1;
+  RenderedImage image;
+  impl_->RenderView(view.width_px, view.height_px, world_from_camera, projection.cast<float>(), true, request,
+                    &image);
+  return image;
 }
 
 RenderBackend Renderer::backend() const { return impl_->context->backend(); }

@@ -47,6 +47,25 @@ struct RenderRequest {
   bool normal = false;  // derived from triangle_id (exact face normals)
 };
 
+// An orthographic view (DOM, facade): parallel rays along `forward`, image axes `right` (columns)
+// and `down` (rows), square pixels of `pixel_size_m`. `corner_m` is the top-left corner of the
+// top-left pixel on the image plane; pixel (c, r) covers corner + [c, c+1) * size * right +
+// [r, r+1) * size * down. Depth is measured along `forward` from the image plane, which must lie in
+// front of (outside) the model: surfaces behind the plane (negative depth) are clipped.
+struct OrthographicView {
+  Eigen::Vector3d corner_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d right = Eigen::Vector3d::UnitX();
+  Eigen::Vector3d down = -Eigen::Vector3d::UnitY();
+  double pixel_size_m = 0.01;
+  int width_px = 0;
+  int height_px = 0;
+  double depth_range_m = 1000.0;  // visible depth beyond the plane
+
+  Eigen::Vector3d forward() const { return right.cross(down); }
+  // A top-down view (forward = -Z, north up) of the XY rectangle [x0, x1] x [y0, y1] from height z.
+  static OrthographicView TopDown(double x0, double y0, double x1, double y1, double z, double pixel_size_m);
+};
+
 class Renderer {
  public:
   // Creates the context and uploads the mesh with its textures (missing textures fall back to the
@@ -60,6 +79,10 @@ class Renderer {
   // OpenCV camera axes). Throws nook::Error on GL failure or when the size exceeds GL limits.
   RenderedImage Render(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
                        const RenderRequest& request = {}) const;
+
+  // Renders an orthographic view (the same passes and outputs as Render). Throws nook::Error when
+  // the size exceeds GL limits (tile larger outputs).
+  RenderedImage RenderOrthographic(const OrthographicView& view, const RenderRequest& request = {}) const;
 
   // Backend actually used and a description ("OSMesa llvmpipe (LLVM 15.0.6, 256 bits)").
   RenderBackend backend() const;

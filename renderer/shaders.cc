@@ -30,6 +30,7 @@ uniform vec3 diffuse_color;              // linear
 uniform bool shading;
 uniform vec3 sun_in_view;                // unit, toward the sun
 uniform float ambient;
+uniform bool orthographic;               // the camera direction is +Z (eye) everywhere
 out vec4 fragment_color;
 void main() {
   vec3 albedo = diffuse_color * vertex_color;
@@ -38,7 +39,8 @@ void main() {
   if (shading) {
     // Flat face normal from screen derivatives, turned toward the camera (two-sided lighting).
     vec3 normal = normalize(cross(dFdx(view_position), dFdy(view_position)));
-    if (dot(normal, -view_position) < 0.0) normal = -normal;
+    vec3 to_camera = orthographic ? vec3(0.0, 0.0, 1.0) : -view_position;
+    if (dot(normal, to_camera) < 0.0) normal = -normal;
     radiance = albedo * (ambient + (1.0 - ambient) * max(dot(normal, sun_in_view), 0.0));
   }
   fragment_color = vec4(radiance, 1.0);

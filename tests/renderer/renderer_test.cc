@@ -246,3 +246,45 @@ INSTANTIATE_TEST_SUITE_P(Backends, RendererTest, ::testing::ValuesIn(Backends())
 
 }  // namespace
 }  // namespace nook
+
+namespace nook {
+namespace {
+
+TEST_P(RendererTest, OrthographicTopDownHasExactScale) {
+  // A 4 x 2 m plate at z = 1 seen from above at 1 cm pixels: 400 x 200 px of plate, exactly placed.
+  Mesh mesh;
+  mesh.origin_m = Eigen::Vector3d(678000, 5403800, 0);
+  mesh.materials.push_back(Material{"plate"});
+  mesh.groups = {"plate"};
+  AddQuad(&mesh, mesh.origin_m + Eigen::Vector3d(1, 1, 1), mesh.origin_m + Eigen::Vector3d(5, 1, 1),
+          mesh.origin_m + Eigen::Vector3d(5, 3, 1), mesh.origin_m + Eigen::Vector3d(1, 3, 1), 0);
+  CREATE_OR_SKIP(renderer, mesh);
+  const OrthographicView view = OrthographicView::TopDown(mesh.origin_m.x(), mesh.origin_m.y(), mesh.origin_m.x() + 6,
+                                                          mesh.origin_m.y() + 4, 10.0, 0.01);
+  ASSERT_EQ(view.width_px, 600);
+  ASSERT_EQ(view.height_px, 400);
+  RenderRequest request;
+  request.triangle_id = request.depth = true;
+  const RenderedImage image = renderer->RenderOrthographic(view, request);
+  int covered = 0, min_col = 1 << 30, max_col = -1, min_row = 1 << 30, max_row = -1;
+  for (int r = 0; r < image.height; ++r) {
+    for (int c = 0; c < image.width; ++c) {
+      const size_t i = static_cast<size_t>(r) * image.width + c;
+      if (!image.triangle_id[i]) continue;
+      ++covered;
+      min_col = std::min(min_col, c);
+      max_col = std::max(max_col, c);
+      min_row = std::min(min_row, r);
+      max_row = std::max(max_row, r);
+      EXPECT_NEAR(image.depth[i], 9.0f, 1e-4f);
+    }
+  }
+  EXPECT_EQ(covered, 400 * 200);
+  EXPECT_EQ(min_col, 100);  // x = 1 m
+  EXPECT_EQ(max_col, 499);
+  EXPECT_EQ(min_row, 100);  // y = 3 m is 1 m below the top edge (y = 4 m): north up
+  EXPECT_EQ(max_row, 299);
+}
+
+}  // namespace
+}  // namespace nook
