@@ -32,7 +32,12 @@ Command MakeInfoCommand();
 Command MakeAssetCommand();
 Command MakePlanCommand();
 Command MakeRenderCommand();
+Command MakeRunCommand();
+Command MakeDemoCommand();
 Command MakeEvaluateCommand();
 Command MakeCompareCommand();
+Command MakeOrthoCommand();
+Command MakeTourCommand();
+Command MakeBaselineCommand();
 
 }  // namespace nook::cli

@@ -10,13 +10,9 @@ namespace nook::cli {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      MakeValidateCommand(),
-      MakeInfoCommand(),
-      MakeAssetCommand(),
-      MakePlanCommand(),
-      MakeRenderCommand(),
-      MakeEvaluateCommand(),
-      MakeCompareCommand(),
+      MakeValidateCommand(), MakeInfoCommand(),   MakeAssetCommand(),    MakePlanCommand(),
+      MakeBaselineCommand(), MakeTourCommand(),   MakeRenderCommand(),   MakeEvaluateCommand(),
+      MakeCompareCommand(),  MakeOrthoCommand(),  MakeRunCommand(),      MakeDemoCommand(),
       MakeVersionCommand(),
   };
   return commands;

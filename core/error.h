@@ -38,12 +38,16 @@ namespace internal {
 }  // namespace nook
 
 // NOOK_CHECK(cond) << "context";  throws nook::InternalError("file:line: check failed: cond: context").
-#define NOOK_CHECK(condition)                                                        \
-  if (condition) {                                                                   \
-  } else                                                                             \
-    ::nook::internal::CheckMessage(__FILE__, __LINE__, #condition).stream()
+// One expression (safe inside an unbraced if/else).
+#define NOOK_CHECK(condition)                   \
+  (condition) ? (void)0                         \
+              : ::nook::internal::CheckVoidify() & \
+                    ::nook::internal::CheckMessage(__FILE__, __LINE__, #condition).stream()
 
 namespace nook::internal {
+struct CheckVoidify {
+  void operator&(std::ostream&) {}
+};
 // Collects the streamed context of a failed NOOK_CHECK and throws in the destructor's stead.
 class CheckMessage {
  public:

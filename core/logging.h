@@ -33,8 +33,16 @@ class LogLine {
 
 }  // namespace nook
 
+namespace nook::internal {
+// Turns the streamed expression into void so the macro is one expression (safe inside an
+// unbraced if/else, the glog idiom).
+struct LogVoidify {
+  void operator&(std::ostream&) {}
+};
+}  // namespace nook::internal
+
 // NOOK_LOG(kInfo) << "planned " << n << " viewpoints";
-#define NOOK_LOG(level)                                        \
-  if (::nook::LogLevel::level < ::nook::GetLogLevel()) {       \
-  } else                                                       \
-    ::nook::internal::LogLine(::nook::LogLevel::level).stream()
+#define NOOK_LOG(level)                                   \
+  (::nook::LogLevel::level < ::nook::GetLogLevel())       \
+      ? (void)0                                           \
+      : ::nook::internal::LogVoidify() & ::nook::internal::LogLine(::nook::LogLevel::level).stream()

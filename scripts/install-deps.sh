@@ -16,6 +16,7 @@ packages=(
   libexiv2-dev                     # EXIF GPS + DJI XMP in rendered JPEGs
   libgtest-dev libgmock-dev
   colmap                           # tests: colmap model_converter reads our text model (CPU only)
+  unzip zlib1g-dev                 # tests unzip the DJI KMZ; zlib compresses the report PNGs
 )
 
 SUDO=""

@@ -54,7 +54,7 @@ TEST(CameraTest, ProjectionAndPixelRayRoundTrip) {
   camera.cx_px = 2700.25;
   camera.cy_px = 1850.75;
   camera.distortion = {-0.12, 0.05, 0.001, -0.0007, -0.01};
-  for (const Eigen::Vector2d pixel : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(2736, 1824),
+  for (const Eigen::Vector2d& pixel : {Eigen::Vector2d(0.5, 0.5), Eigen::Vector2d(2736, 1824),
                                       Eigen::Vector2d(5471.5, 3647.5), Eigen::Vector2d(100, 3000)}) {
     const Eigen::Vector3d ray = camera.PixelRay(pixel);
     EXPECT_NEAR(ray.norm(), 1.0, 1e-12);

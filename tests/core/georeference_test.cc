@@ -35,7 +35,7 @@ TEST(GeoreferenceTest, RoundTripBelowAMillimetre) {
                                    : std::string(crs) == "EPSG:2056" ? Eigen::Vector3d(2683000, 1248000, 400)
                                                                      : Eigen::Vector3d(500000, 4000000, 20);
     const Georeference georeference(crs, offset);
-    for (const Eigen::Vector3d local : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(123.4567, -87.25, 55.5),
+    for (const Eigen::Vector3d& local : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(123.4567, -87.25, 55.5),
                                         Eigen::Vector3d(-1500, 2300, 120)}) {
       const Eigen::Vector3d back = georeference.FromWgs84(georeference.ToWgs84(local));
       EXPECT_LT((back - local).norm(), 1e-3) << crs << " " << local.transpose();

@@ -1,0 +1,46 @@
+// `nook asset NAME --out DIR`: writes one of the bundled demo proxies (OBJ/MTL, textures,
+// mission.json); `nook asset --list` names them.
+#include <cstdio>
+#include <string>
+
+#include "apps/cli_util.h"
+#include "apps/command.h"
+#include "apps/procedural/assets.h"
+#include "core/error.h"
+
+namespace nook::cli {
+
+Command MakeAssetCommand() {
+  return {"asset", "generate a bundled demo proxy (tower, city_wall, courtyard)",
+          [](const std::vector<std::string>& args) {
+            CLI::App app(
+                "nook asset: generate a bundled demo proxy (textured OBJ/MTL + mission.json)\n"
+                "  nook asset tower --out assets/tower     regenerates the committed copy",
+                "nook asset");
+            std::string name;
+            std::string out_dir;
+            bool list = false;
+            app.add_option("name", name, "asset to generate (see --list)");
+            app.add_option("-o,--out", out_dir, "output folder (created when missing)");
+            app.add_flag("-l,--list", list, "list the known assets and exit");
+            AddLogOptions(app);
+            if (!ParseArguments(app, args)) return 0;
+            if (list) {
+              for (const procedural::AssetInfo& asset : procedural::Assets()) {
+                std::printf("%-10s %s\n", asset.name.c_str(), asset.description.c_str());
+              }
+              return 0;
+            }
+            if (name.empty()) throw InputError("asset: give an asset name (nook asset --list names them)");
+            if (out_dir.empty()) throw InputError("asset: --out DIR is required");
+            const procedural::GeneratedAsset asset = procedural::GenerateAsset(name, out_dir);
+            std::printf(
+                "wrote %s: %s (%d triangles, %d vertices, %zu groups, %zu materials), %zu textures, %s\n",
+                asset.name.c_str(), asset.obj_path.string().c_str(), asset.mesh.NumTriangles(),
+                asset.mesh.NumVertices(), asset.mesh.groups.size(), asset.mesh.materials.size(),
+                asset.texture_paths.size(), asset.mission_path.string().c_str());
+            return 0;
+          }};
+}
+
+}  // namespace nook::cli

@@ -1,0 +1,72 @@
+// nook plan MISSION.json --out DIR: photographic objects -> structure lines -> strip units (paper
+// 3.2-3.4) -> safe, ordered flight path (3.5), written to DIR/plan.json (core/plan.h; the schema is
+// in the README) with the flight-controller exports beside it.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "apps/cli_util.h"
+#include "apps/command.h"
+#include "core/file_util.h"
+#include "core/logging.h"
+#include "core/mesh_io.h"
+#include "core/mission.h"
+#include "core/plan.h"
+#include "core/progress.h"
+#include "core/ray_caster.h"
+#include "planner/exports.h"
+#include "planner/flight_path.h"
+#include "planner/planner.h"
+
+namespace nook::cli {
+
+Command MakePlanCommand() {
+  return {"plan", "plan the strips and viewpoints of a mission (writes DIR/plan.json)",
+          [](const std::vector<std::string>& args) {
+            CLI::App app("nook plan: photographic objects -> structure lines -> elementary strip units",
+                         "nook plan");
+            std::string mission_path;
+            std::string out_dir;
+            app.add_option("mission", mission_path, "mission JSON file")->required();
+            app.add_option("--out", out_dir, "output folder (plan.json is written there)")->required();
+            AddLogOptions(app);
+            if (!ParseArguments(app, args)) return 0;
+
+            const auto start = std::chrono::steady_clock::now();
+            const Mission mission = LoadMission(mission_path);
+            const Mesh mesh = LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
+            const RayCaster caster(mesh);
+            Plan plan;
+            {
+              ProgressReporter progress("objects planned", static_cast<int64_t>(mission.objects.size()));
+              plan = planner::PlanMission(mission, mesh, caster, {}, &progress);
+            }
+            const planner::PathSummary path = planner::BuildFlightPath(mission, caster, &plan);
+            CreateDirectories(out_dir);
+            const std::filesystem::path plan_path = std::filesystem::path(out_dir) / "plan.json";
+            WritePlan(plan, plan_path);
+            const planner::ExportSummary exports = planner::WriteFlightExports(plan, mission, out_dir);
+            if (!exports.message.empty()) NOOK_LOG(kWarning) << exports.message;
+            const double seconds =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+            std::printf("%s: %zu objects, %zu strips, %d viewpoints\n", plan_path.c_str(), plan.objects.size(),
+                        plan.strips.size(), plan.NumViewpoints());
+            std::printf("stand-off d = %.3f m (GSD %.4g m, camera %s), %zu warnings, %.2f s\n", plan.stand_off_m,
+                        plan.requirements.gsd_m, plan.camera.name.c_str(), plan.warnings.size(), seconds);
+            std::printf("path: %s\n", path.BriefReport().c_str());
+            for (const auto& object : plan.objects) {
+              std::printf("  %-12s %-6s %5d strips %6d viewpoints  %s\n",
+                          object.value("json_path", std::string()).c_str(),
+                          object.value("type", std::string()).c_str(), object.value("strips", 0),
+                          object.value("viewpoints", 0), object.value("name", std::string()).c_str());
+            }
+            if (!path.ok) {
+              std::fprintf(stderr, "nook plan: no strip can be flown safely: %s\n", path.message.c_str());
+              return 1;
+            }
+            return 0;
+          }};
+}
+
+}  // namespace nook::cli

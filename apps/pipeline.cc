@@ -1,0 +1,237 @@
+#include "apps/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "apps/command.h"
+#include "apps/run_report.h"
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/json_reader.h"
+#include "core/logging.h"
+#include "core/mission.h"
+#include "core/version.h"
+
+namespace nook::cli {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+const std::vector<std::string>& PipelineStageNames() {
+  static const std::vector<std::string> names = {"plan", "render", "evaluate", "ortho", "baselines", "report"};
+  return names;
+}
+
+namespace {
+
+// FNV-1a, 64 bit: a fingerprint of stage inputs, not a security hash.
+uint64_t Fnv1a(const std::string& bytes, uint64_t hash = 1469598103934665603ull) {
+  for (unsigned char c : bytes) {
+    hash ^= c;
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+std::string Hex(uint64_t value) {
+  char buffer[17];
+  std::snprintf(buffer, sizeof(buffer), "%016llx", static_cast<unsigned long long>(value));
+  return buffer;
+}
+
+std::string FileFingerprint(const fs::path& path) {
+  if (!fs::exists(path)) return "missing:" + path.string();
+  return Hex(Fnv1a(ReadFile(path)));
+}
+
+const Command* FindCommand(const std::string& name) {
+  for (const Command& command : Commands()) {
+    if (command.name == name) return &command;
+  }
+  return nullptr;
+}
+
+// Runs `nook <args>` in-process; a non-zero exit is an error naming the command line.
+void RunCommandOrThrow(const std::vector<std::string>& args) {
+  const Command* command = FindCommand(args.front());
+  NOOK_CHECK(command) << "command " << args.front() << " not registered";
+  std::string line = "nook";
+  for (const std::string& arg : args) line += " " + arg;
+  NOOK_LOG(kInfo) << line;
+  const int code = command->run(std::vector<std::string>(args.begin() + 1, args.end()));
+  if (code != 0) throw Error(line + " exited with " + std::to_string(code));
+}
+
+// The mission's "render" and "ortho" sections: options of `nook run` (README "Mission file").
+struct RunSettings {
+  int preview_width_px = 1368;
+  std::string backend = "auto";
+  std::string outputs = "color";
+  double ortho_gsd_m = 0.0;  // 0: chosen from the proxy size
+  std::vector<std::string> ortho_views = {"dom", "facades"};
+  std::string dodge = "wallis";
+};
+
+RunSettings ReadRunSettings(const Mission& mission) {
+  RunSettings settings;
+  const std::string file = mission.file.string();
+  if (!mission.render.is_null()) {
+    const JsonReader render(mission.render, file, "render");
+    render.ExpectOnlyKeys({"preview_width_px", "backend", "outputs"});
+    settings.preview_width_px = render.Integer("preview_width_px", settings.preview_width_px);
+    if (settings.preview_width_px < 16) render.FailAt("preview_width_px", "must be at least 16");
+    settings.backend = render.String("backend", settings.backend);
+    if (settings.backend != "auto" && settings.backend != "egl" && settings.backend != "osmesa") {
+      render.FailAt("backend", "= \"" + settings.backend + "\": must be auto, egl or osmesa");
+    }
+    settings.outputs = render.String("outputs", settings.outputs);
+  }
+  if (!mission.ortho.is_null()) {
+    const JsonReader ortho(mission.ortho, file, "ortho");
+    ortho.ExpectOnlyKeys({"gsd_m", "views", "dodge"});
+    if (ortho.Has("gsd_m")) settings.ortho_gsd_m = ortho.Positive("gsd_m");
+    if (ortho.Has("views")) {
+      const JsonReader views = ortho.Child("views");
+      views.ExpectArray();
+      settings.ortho_views.clear();
+      for (size_t i = 0; i < views.Size(); ++i) {
+        const json& view = views.value()[i];
+        if (!view.is_string()) views.Element(i).Fail("must be a string such as \"dom\" or \"facade:90\"");
+        settings.ortho_views.push_back(view.get<std::string>());
+      }
+    }
+    settings.dodge = ortho.String("dodge", settings.dodge);
+    if (settings.dodge != "none" && settings.dodge != "wallis" && settings.dodge != "mask") {
+      ortho.FailAt("dodge", "= \"" + settings.dodge + "\": must be none, wallis or mask");
+    }
+  }
+  return settings;
+}
+
+// The mission without the sections a stage does not read, as canonical text.
+std::string MissionWithout(const Mission& mission, const std::vector<std::string>& keys) {
+  json copy = mission.raw;
+  for (const std::string& key : keys) copy.erase(key);
+  return copy.dump();
+}
+
+struct StageRunner {
+  const PipelineOptions& options;
+  PipelineSummary* summary;
+
+  bool Selected(const std::string& stage) const {
+    return options.stages.empty() ||
+           std::find(options.stages.begin(), options.stages.end(), stage) != options.stages.end();
+  }
+
+  // Runs `body` unless the stamp matches `fingerprint` and every output exists.
+  void Run(const std::string& stage, const std::string& fingerprint, const std::vector<fs::path>& outputs,
+           const std::function<void()>& body) {
+    StageResult result;
+    result.name = stage;
+    if (!Selected(stage)) {
+      result.note = "not selected";
+      summary->stages.push_back(result);
+      return;
+    }
+    const fs::path stamp = options.out_dir / ".nook" / (stage + ".stamp");
+    const std::string stamp_text = std::string("nook ") + Version() + "\n" + fingerprint + "\n";
+    const bool outputs_exist =
+        std::all_of(outputs.begin(), outputs.end(), [](const fs::path& p) { return fs::exists(p); });
+    if (!options.force && outputs_exist && fs::exists(stamp) && ReadFile(stamp) == stamp_text) {
+      result.skipped = true;
+      result.note = "inputs unchanged";
+      NOOK_LOG(kInfo) << "stage " << stage << ": inputs unchanged, skipped";
+      summary->stages.push_back(result);
+      return;
+    }
+    NOOK_LOG(kInfo) << "stage " << stage << " ...";
+    const auto start = std::chrono::steady_clock::now();
+    fs::remove(stamp);  // a failed stage must run again next time
+    body();
+    result.ran = true;
+    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    WriteFileAtomically(stamp, stamp_text);
+    NOOK_LOG(kInfo) << "stage " << stage << " done in " << result.seconds << " s";
+    summary->stages.push_back(result);
+  }
+};
+
+}  // namespace
+
+PipelineSummary RunPipeline(const PipelineOptions& options) {
+  for (const std::string& stage : options.stages) {
+    const auto& names = PipelineStageNames();
+    if (std::find(names.begin(), names.end(), stage) == names.end()) {
+      throw InputError("--stages: unknown stage \"" + stage + "\" (plan, render, evaluate, ortho, baselines, report)");
+    }
+  }
+  const Mission mission = LoadMission(options.mission);  // validates everything before any work
+  const RunSettings settings = ReadRunSettings(mission);
+  const fs::path out = options.out_dir;
+  CreateDirectories(out);
+  PipelineSummary summary;
+  StageRunner runner{options, &summary};
+  const std::string mission_path = mission.file.string();
+  const std::string proxy = FileFingerprint(mission.proxy.path);
+  const fs::path plan_json = out / "plan" / "plan.json";
+
+  runner.Run("plan", MissionWithout(mission, {"render", "ortho", "evaluation"}) + proxy, {plan_json},
+             [&] { RunCommandOrThrow({"plan", mission_path, "--out", (out / "plan").string()}); });
+
+  const std::string render_width = options.full_size_previews ? "0" : std::to_string(settings.preview_width_px);
+  runner.Run("render", FileFingerprint(plan_json) + render_width + settings.backend + settings.outputs,
+             {out / "render" / "cameras.json"}, [&] {
+               std::vector<std::string> args = {"render", plan_json.string(), "--out", (out / "render").string(),
+                                                "--backend", settings.backend, "--outputs", settings.outputs};
+               if (!options.full_size_previews) args.insert(args.end(), {"--width", render_width});
+               RunCommandOrThrow(args);
+             });
+
+  runner.Run("evaluate", FileFingerprint(plan_json) + MissionWithout(mission, {"render", "ortho"}),
+             {out / "evaluation" / "coverage.json"},
+             [&] { RunCommandOrThrow({"evaluate", plan_json.string(), "--out", (out / "evaluation").string()}); });
+
+  std::string ortho_fingerprint = MissionWithout(mission, {"render", "evaluation", "objects", "flight",
+                                                           "requirements"}) + proxy;
+  runner.Run("ortho", ortho_fingerprint, {out / "ortho"}, [&] {
+    for (const std::string& view : settings.ortho_views) {
+      std::vector<std::string> args = {"ortho", mission_path, "--view", view, "--dodge", settings.dodge,
+                                       "--out", (out / "ortho").string()};
+      if (settings.ortho_gsd_m > 0) args.insert(args.end(), {"--gsd", std::to_string(settings.ortho_gsd_m)});
+      RunCommandOrThrow(args);
+    }
+  });
+
+  if (!options.baselines.empty()) {
+    runner.Run("baselines", MissionWithout(mission, {"render", "ortho"}) + proxy + [&] {
+      std::string names;
+      for (const std::string& b : options.baselines) names += b + ",";
+      return names;
+    }(), {out / "comparison" / "comparison.json"}, [&] {
+      std::vector<std::string> compare = {"compare", (out / "evaluation").string()};
+      for (const std::string& baseline : options.baselines) {
+        const fs::path dir = out / ("baseline_" + baseline);
+        RunCommandOrThrow({"baseline", baseline, mission_path, "--out", dir.string()});
+        RunCommandOrThrow({"evaluate", (dir / "plan.json").string(), "--out", (dir / "evaluation").string()});
+        compare.push_back((dir / "evaluation").string());
+      }
+      compare.insert(compare.end(), {"--out", (out / "comparison").string()});
+      RunCommandOrThrow(compare);
+    });
+  }
+
+  // The report always runs: it is cheap and reflects whatever the other stages left.
+  if (runner.Selected("report")) {
+    const auto start = std::chrono::steady_clock::now();
+    StageResult report{"report", false, true, 0.0, ""};
+    summary.index_html = WriteRunReport(mission, out, summary);
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    summary.stages.push_back(report);
+  }
+  return summary;
+}
+
+}  // namespace nook::cli

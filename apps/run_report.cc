@@ -1,0 +1,204 @@
+#include "apps/run_report.h"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "core/file_util.h"
+#include "core/logging.h"
+
+namespace nook::cli {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string Escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+json ReadJsonOrNull(const fs::path& path) {
+  if (!fs::exists(path)) return nullptr;
+  try {
+    return json::parse(ReadFile(path));
+  } catch (const std::exception& error) {
+    NOOK_LOG(kWarning) << path.string() << ": " << error.what();
+    return nullptr;
+  }
+}
+
+// Value at a dotted path ("coverage.fraction"), null when absent.
+json At(const json& document, const std::string& dotted) {
+  const json* node = &document;
+  std::stringstream parts(dotted);
+  std::string key;
+  while (std::getline(parts, key, '.')) {
+    if (!node->is_object() || !node->contains(key)) return nullptr;
+    node = &(*node)[key];
+  }
+  return *node;
+}
+
+std::string Number(const json& value, const char* format, double scale = 1.0) {
+  if (!value.is_number()) return "-";
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), format, value.get<double>() * scale);
+  return buffer;
+}
+
+// Browsers do not show TIFF: a JPEG preview (at most 2048 px) beside each GeoTIFF / TIFF image.
+fs::path PreviewOf(const fs::path& tiff) {
+  const fs::path preview = tiff.parent_path() / (tiff.stem().string() + "_preview.jpg");
+  if (fs::exists(preview) && fs::last_write_time(preview) >= fs::last_write_time(tiff)) return preview;
+  cv::Mat image = cv::imread(tiff.string(), cv::IMREAD_UNCHANGED);
+  if (image.empty()) return {};
+  if (image.depth() != CV_8U) return {};
+  if (image.channels() == 4) {
+    // Composite over white where alpha says nothing was seen.
+    std::vector<cv::Mat> channels;
+    cv::split(image, channels);
+    cv::Mat alpha;
+    channels[3].convertTo(alpha, CV_32F, 1.0 / 255);
+    cv::Mat bgr;
+    cv::merge(std::vector<cv::Mat>(channels.begin(), channels.begin() + 3), bgr);
+    bgr.convertTo(bgr, CV_32FC3);
+    cv::Mat alpha3;
+    cv::merge(std::vector<cv::Mat>{alpha, alpha, alpha}, alpha3);
+    bgr = bgr.mul(alpha3) + (cv::Scalar::all(1.0) - alpha3) * 255.0;
+    bgr.convertTo(image, CV_8UC3);
+  }
+  const double scale = std::min(1.0, 2048.0 / std::max(image.cols, image.rows));
+  if (scale < 1) cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_AREA);
+  WriteFileAtomically(preview, [&](const fs::path& temporary) {
+    cv::imwrite(temporary.string() + ".jpg", image, {cv::IMWRITE_JPEG_QUALITY, 88});
+    fs::rename(temporary.string() + ".jpg", temporary);
+  });
+  return preview;
+}
+
+std::vector<fs::path> FilesIn(const fs::path& dir, const std::vector<std::string>& extensions) {
+  std::vector<fs::path> files;
+  if (!fs::is_directory(dir)) return files;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string name = entry.path().filename().string();
+    if (name.front() == '.' || name.find("_preview.") != std::string::npos) continue;
+    for (const std::string& extension : extensions) {
+      if (entry.path().extension() == extension) files.push_back(entry.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace
+
+fs::path WriteRunReport(const Mission& mission, const fs::path& out, const PipelineSummary& summary) {
+  const json plan = ReadJsonOrNull(out / "plan" / "plan.json");
+  const json coverage = ReadJsonOrNull(out / "evaluation" / "coverage.json");
+  std::ostringstream html;
+  const std::string title = mission.raw.value("name", mission.file.stem().string());
+  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>nook: " << Escape(title)
+       << "</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1200px;color:#222}"
+          "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}"
+          "th{background:#eee}td:first-child,th:first-child{text-align:left}img{max-width:100%;border:1px solid #ccc}"
+          ".missing{color:#a00}.grid{display:flex;flex-wrap:wrap;gap:12px}.grid figure{margin:0;max-width:380px}"
+          "</style></head><body>\n";
+  html << "<h1>nook: " << Escape(title) << "</h1>\n<p>Mission <code>" << Escape(mission.file.string())
+       << "</code>, proxy <code>" << Escape(mission.proxy.path.filename().string()) << "</code>, camera "
+       << Escape(mission.camera.name) << ", target GSD " << mission.requirements.gsd_m * 1000 << " mm, stand-off "
+       << Number(mission.StandOffDistanceM(), "%.2f") << " m.</p>\n";
+
+  html << "<h2>Key numbers</h2>\n<table><tr><th>quantity</th><th>value</th></tr>\n";
+  auto row = [&](const std::string& name, const std::string& value) {
+    html << "<tr><td>" << Escape(name) << "</td><td>" << Escape(value) << "</td></tr>\n";
+  };
+  row("photos", Number(At(plan, "stats.viewpoints"), "%.0f"));
+  row("strips", Number(At(plan, "stats.strips"), "%.0f"));
+  row("path length (m)", Number(At(plan, "stats.path_length_m"), "%.1f"));
+  row("climb (m)", Number(At(plan, "stats.climb_m"), "%.1f"));
+  row("flight time (min)", Number(At(plan, "stats.flight_time_s"), "%.1f", 1.0 / 60));
+  row("energy (Wh)", Number(At(plan, "stats.energy_wh"), "%.1f"));
+  row("sorties", Number(At(plan, "stats.sorties"), "%.0f"));
+  row("coverage at target GSD", Number(At(coverage, "coverage.fraction"), "%.1f %%", 100));
+  row("target area (m²)", Number(At(coverage, "coverage.target_area_m2"), "%.1f"));
+  row("GSD p50 (mm)", Number(At(coverage, "gsd_m.p50"), "%.2f", 1000));
+  row("GSD p95 (mm)", Number(At(coverage, "gsd_m.p95"), "%.2f", 1000));
+  row("views per triangle p50", Number(At(coverage, "views.p50"), "%.0f"));
+  html << "</table>\n";
+  if (plan.is_object() && plan.contains("warnings") && !plan["warnings"].empty()) {
+    html << "<h3>Planner warnings</h3><ul>\n";
+    for (const json& warning : plan["warnings"]) html << "<li>" << Escape(warning.value("message", "")) << "</li>\n";
+    html << "</ul>\n";
+  }
+
+  html << "<h2>Pictures</h2>\n<div class=\"grid\">\n";
+  auto figure = [&](const fs::path& file, const std::string& caption) {
+    if (file.empty() || !fs::exists(file)) return;
+    const std::string relative = fs::relative(file, out).string();
+    html << "<figure><a href=\"" << Escape(relative) << "\"><img src=\"" << Escape(relative) << "\"></a><figcaption>"
+         << Escape(caption) << "</figcaption></figure>\n";
+  };
+  figure(out / "render" / "overview.jpg", "overview: proxy, path and camera frusta");
+  figure(out / "render" / "contact_sheet.jpg", "every planned photo (rendered)");
+  for (const fs::path& image : FilesIn(out / "evaluation", {".png", ".jpg", ".svg"})) figure(image, image.stem().string());
+  for (const fs::path& image : FilesIn(out / "ortho", {".tif", ".tiff"})) figure(PreviewOf(image), image.filename().string());
+  for (const fs::path& image : FilesIn(out / "ortho", {".png", ".jpg"})) figure(image, image.filename().string());
+  html << "</div>\n";
+
+  if (fs::exists(out / "comparison" / "comparison.md")) {
+    html << "<h2>Comparison with baselines</h2>\n<pre>" << Escape(ReadFile(out / "comparison" / "comparison.md"))
+         << "</pre>\n<p><a href=\"comparison/comparison.html\">comparison.html</a></p>\n";
+  }
+
+  html << "<h2>Deliverables</h2>\n<ul>\n";
+  auto link = [&](const fs::path& file, const std::string& what) {
+    const std::string relative = fs::relative(file, out).string();
+    if (fs::exists(file)) {
+      html << "<li><a href=\"" << Escape(relative) << "\">" << Escape(relative) << "</a>: " << Escape(what) << "</li>\n";
+    } else {
+      html << "<li class=\"missing\">" << Escape(relative) << ": " << Escape(what) << " (not produced)</li>\n";
+    }
+  };
+  link(out / "plan" / "plan.json", "the plan (strips, viewpoints, path, statistics)");
+  for (const fs::path& file : FilesIn(out / "plan", {".kmz", ".plan", ".waypoints", ".csv", ".kml", ".geojson"})) {
+    link(file, "flight-controller export");
+  }
+  link(out / "render" / "images", "rendered preview of every planned photo");
+  link(out / "render" / "colmap" / "cameras.txt", "COLMAP text model (with images.txt, points3D.txt)");
+  link(out / "render" / "cameras.json", "cameras with intrinsics, poses and WGS84 positions");
+  link(out / "evaluation" / "report.html", "coverage report");
+  link(out / "evaluation" / "coverage.json", "coverage metrics");
+  link(out / "evaluation" / "coverage.ply", "proxy coloured by GSD (MeshLab, CloudCompare)");
+  link(out / "evaluation" / "triangles.csv", "per-triangle metrics");
+  for (const fs::path& file : FilesIn(out / "ortho", {".tif", ".tiff", ".png", ".jpg", ".json", ".tfw", ".pgw"})) {
+    link(file, "orthographic image or its sidecar");
+  }
+  html << "</ul>\n";
+
+  html << "<h2>Stages</h2>\n<table><tr><th>stage</th><th>status</th><th>seconds</th></tr>\n";
+  for (const StageResult& stage : summary.stages) {
+    const std::string status = stage.ran ? "ran" : stage.skipped ? "skipped (inputs unchanged)" : stage.note;
+    html << "<tr><td>" << Escape(stage.name) << "</td><td>" << Escape(status) << "</td><td>"
+         << (stage.ran ? Number(stage.seconds, "%.1f") : "-") << "</td></tr>\n";
+  }
+  html << "</table>\n</body></html>\n";
+  const fs::path index = out / "index.html";
+  WriteFileAtomically(index, html.str());
+  return index;
+}
+
+}  // namespace nook::cli

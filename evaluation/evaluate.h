@@ -1,0 +1,98 @@
+// Evaluation of a plan against its proxy: the library call behind `nook evaluate`
+// (README_EVALUATION.md). Works on any plan.json (nook's, a baseline, a hand-edited one): only the
+// viewpoints, the camera, the requirements and, when present, the mission's objects are used.
+//
+// Scale: views are streamed (memory holds one view's rays plus the observations, which grow with
+// the surface each view sees, not with views x triangles); `shard_index/shard_count` evaluates a
+// contiguous share of the views and WriteShard/ReadShards merge the shares exactly.
+#pragma once
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "core/mission.h"
+#include "core/plan.h"
+#include "core/ray_caster.h"
+#include "evaluation/mission_metrics.h"
+#include "evaluation/surface_samples.h"
+#include "evaluation/target_surface.h"
+#include "evaluation/triangle_metrics.h"
+#include "evaluation/visibility.h"
+
+namespace nook::evaluation {
+
+struct EvaluateOptions {
+  EvaluationSpec spec;             // thresholds; MissionFromPlan fills them from the mission
+  VisibilityOptions visibility;    // max_incidence_deg is taken from spec
+  double max_range_factor = 10.0;  // max_range_m = factor x stand-off (when visibility's is infinite)
+  double dmax_factor = 2.0;        // Smith dmax = factor x stand-off
+  TargetSelection selection;       // replaces the per-object target rule when not empty
+  TargetRuleOptions target_rules;  // region_margin_m is taken from spec
+  int shard_index = 0;             // evaluate views [K V / N, (K + 1) V / N)
+  int shard_count = 1;
+  bool show_progress = true;
+  // Throws nook::InputError naming the option when a value is out of range.
+  void Validate() const;
+};
+
+// The mission's objects and evaluation thresholds as stored in plan.mission (the proxy path is
+// taken from plan.proxy, so a moved mission file does not matter). Empty objects and default
+// thresholds when the plan has no mission; a mission that does not parse adds a warning.
+struct PlanMission {
+  std::vector<PhotographicObjectSpec> objects;
+  EvaluationSpec evaluation;
+  std::vector<std::string> warnings;
+};
+PlanMission MissionFromPlan(const Plan& plan);
+
+// Camera centres of every viewpoint in Plan::Viewpoints() order.
+std::vector<Eigen::Vector3d> ViewCenters(const Plan& plan);
+
+// Traces the views of this shard. `options` must be resolved (ResolveOptions).
+ObservationLog ObserveViews(const Plan& plan, const RayCaster& caster, const SurfaceModel& model,
+                            const EvaluateOptions& options);
+
+// Fills the plan-dependent defaults (max range, region margin, incidence) into a copy.
+EvaluateOptions ResolveOptions(const Plan& plan, EvaluateOptions options);
+
+struct Evaluation {
+  EvaluateOptions options;  // resolved
+  CoverageCriteria criteria;
+  std::vector<double> areas_m2;  // per triangle
+  std::vector<TriangleMetrics> triangles;
+  TargetSurface target;
+  MissionMetrics mission;
+  int views = 0;
+  int64_t rays = 0;
+  int64_t observations = 0;
+  int64_t samples = 0;
+  std::vector<std::string> warnings;
+};
+
+// Metrics from a (merged) observation log.
+Evaluation EvaluateObservations(const Plan& plan, const Mesh& mesh, const SurfaceModel& model,
+                                const ObservationLog& log, const std::vector<PhotographicObjectSpec>& objects,
+                                const EvaluateOptions& options);
+
+// The whole evaluation in memory (shard_count must be 1). `objects`: MissionFromPlan(plan).objects.
+Evaluation EvaluatePlan(const Plan& plan, const Mesh& mesh, const std::vector<PhotographicObjectSpec>& objects,
+                        const EvaluateOptions& options);
+
+// coverage.json (README_EVALUATION.md documents every key; deterministic: no timings).
+nlohmann::ordered_json CoverageJson(const Plan& plan, const Mesh& mesh, const Evaluation& evaluation);
+
+// Writes coverage.json, triangles.csv, coverage.ply and report.html into `dir`, each atomically.
+void WriteEvaluation(const Plan& plan, const Mesh& mesh, const Evaluation& evaluation, const std::filesystem::path& dir);
+
+// Shards: `dir`/shard.json + `dir`/observations.bin. ReadShards checks that the shards belong to
+// the same plan and mesh and cover every view exactly once; throws nook::InputError otherwise.
+void WriteShard(const Plan& plan, const Mesh& mesh, const EvaluateOptions& options, const ObservationLog& log,
+                const std::filesystem::path& dir);
+// `options` must be resolved like the shards' (the fingerprint covers views, mesh and visibility options).
+ObservationLog ReadShards(const Plan& plan, const Mesh& mesh, const EvaluateOptions& options,
+                          const std::vector<std::filesystem::path>& dirs);
+
+}  // namespace nook::evaluation

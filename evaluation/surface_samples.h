@@ -1,0 +1,61 @@
+// Surface samples of the proxy for the evaluation: a fixed, deterministic, stratified set of points
+// per triangle (so a large triangle that is partly hidden is measured fairly), and spatial clusters
+// of triangles so that each view only touches the part of the mesh inside its frustum.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "core/mesh.h"
+
+namespace nook::evaluation {
+
+// Largest subdivision per triangle side: at most kMaxSamplesPerSide^2 = 1024 samples per triangle.
+constexpr int kMaxSamplesPerSide = 32;
+
+// Samples on a triangle of `area_m2` at `samples_per_m2`: the triangle is split into k x k congruent
+// sub-triangles (k = ceil(sqrt(area * density)), 1 <= k <= kMaxSamplesPerSide) and each sample is a
+// sub-triangle centroid, so k^2 samples of equal area A/k^2 (a degenerate triangle gets k = 1).
+int SamplesPerSide(double area_m2, double samples_per_m2);
+
+// Barycentric coordinates (of corners 1 and 2) of sample `index` in [0, k^2) of a k-subdivision:
+// the centroids of the "upward" sub-triangles first, row by row, then the "downward" ones.
+Eigen::Vector2d SampleBarycentric(int samples_per_side, int index);
+
+// Per-triangle data the visibility loop needs, precomputed once (proxy frame, double).
+struct TriangleFrame {
+  Eigen::Vector3d a_m, edge1_m, edge2_m;  // corner 0 and the edges to corners 1, 2
+  Eigen::Vector3d normal;                 // unit geometric normal (zero when degenerate)
+  Eigen::Vector3d tangent1, tangent2;     // orthonormal basis of the triangle's plane
+  Eigen::Vector3d centroid_m;
+  double area_m2 = 0.0;
+  int samples_per_side = 1;
+  int triangle = -1;  // index into Mesh::triangles
+};
+
+// Triangles grouped by Morton order of their centroids into clusters of at most `cluster_size`,
+// each with a bounding sphere and a normal cone: a view rejects whole clusters outside its frustum
+// or range, or facing away from it.
+struct TriangleClusters {
+  std::vector<int> begin;  // cluster c holds SurfaceModel::frames[begin[c] .. begin[c+1])
+  std::vector<Eigen::Vector3d> center_m;
+  std::vector<double> radius_m;
+  std::vector<Eigen::Vector3d> cone_axis;  // unit mean normal
+  std::vector<double> cone_half_angle_rad;  // every normal lies within it of the axis (>= pi: no cone)
+  int NumClusters() const { return static_cast<int>(center_m.size()); }
+};
+
+struct SurfaceModel {
+  std::vector<TriangleFrame> frames;  // in cluster order (memory order of the per-view loop)
+  std::vector<int> slot;              // per mesh triangle: its index in frames
+  TriangleClusters clusters;
+  int64_t total_samples = 0;
+  int NumTriangles() const { return static_cast<int>(frames.size()); }
+  const TriangleFrame& Frame(int triangle) const { return frames[slot[triangle]]; }
+};
+
+// Builds frames and clusters (TBB-parallel, deterministic).
+SurfaceModel BuildSurfaceModel(const Mesh& mesh, double samples_per_m2, int cluster_size = 64);
+
+}  // namespace nook::evaluation

@@ -1,0 +1,275 @@
+#include "evaluation/target_surface.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/mesh_io.h"
+#include "core/pose.h"
+
+namespace nook::evaluation {
+namespace {
+
+double SegmentDistance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double length2 = ab.squaredNorm();
+  const double s = length2 > 0 ? std::clamp((p - a).dot(ab) / length2, 0.0, 1.0) : 0.0;
+  return (a + s * ab - p).norm();
+}
+
+std::string Fmt(double v) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%g", v);
+  return buffer;
+}
+
+// Triangles of a plane given by a polygon: within `distance` of the filled polygon, normal within
+// `max_angle` of the polygon normal, oriented like most of the nearby surface.
+std::vector<int> PlaneTriangles(const Mesh& mesh, const std::vector<Eigen::Vector3d>& polygon,
+                                const TargetRuleOptions& options) {
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero(), center = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < polygon.size(); ++i) {  // Newell's normal: robust for non-planar input
+    const Eigen::Vector3d& a = polygon[i];
+    const Eigen::Vector3d& b = polygon[(i + 1) % polygon.size()];
+    normal += Eigen::Vector3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
+                              (a.x() - b.x()) * (a.y() + b.y()));
+    center += a;
+  }
+  if (polygon.size() < 3 || normal.norm() <= 0) return {};
+  normal.normalize();
+  center /= static_cast<double>(polygon.size());
+  const Eigen::Vector3d u = (polygon[1] - polygon[0] - (polygon[1] - polygon[0]).dot(normal) * normal).normalized();
+  const Eigen::Vector3d w = normal.cross(u);
+  std::vector<Eigen::Vector2d> flat;
+  for (const Eigen::Vector3d& p : polygon) flat.emplace_back((p - center).dot(u), (p - center).dot(w));
+  std::vector<int> near;
+  double orientation = 0.0;
+  for (int t = 0; t < mesh.NumTriangles(); ++t) {
+    const Eigen::Vector3d x = mesh.TriangleCentroid(t) - center;
+    const Eigen::Vector2d q(x.dot(u), x.dot(w));
+    const double h = x.dot(normal);
+    const double edge = PointInPolygon(q, flat) ? 0.0 : DistanceToPolygonBoundary(q, flat);
+    if (std::hypot(h, edge) > options.plane_distance_m) continue;
+    near.push_back(t);
+    orientation += mesh.TriangleArea(t) * mesh.FaceNormal(t).dot(normal);
+  }
+  if (orientation < 0) normal = -normal;
+  const double cos_max = std::cos(DegToRad(options.plane_max_angle_deg));
+  std::vector<int> result;
+  for (int t : near) {
+    if (mesh.FaceNormal(t).dot(normal) >= cos_max) result.push_back(t);
+  }
+  return result;
+}
+
+}  // namespace
+
+bool PointInPolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& polygon) {
+  bool inside = false;
+  for (size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Eigen::Vector2d& a = polygon[i];
+    const Eigen::Vector2d& b = polygon[j];
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+      inside = !inside;
+    }
+  }
+  return inside;
+}
+
+double DistanceToPolygonBoundary(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& polygon) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < polygon.size(); ++i) {
+    best = std::min(best, SegmentDistance(p, polygon[i], polygon[(i + 1) % polygon.size()]));
+  }
+  return best;
+}
+
+nlohmann::ordered_json TargetSelection::ToJson() const {
+  nlohmann::ordered_json j;
+  if (all) j["all"] = true;
+  if (!groups.empty()) j["groups"] = groups;
+  if (!materials.empty()) j["materials"] = materials;
+  if (!region_m.empty()) {
+    nlohmann::ordered_json region = nlohmann::ordered_json::array();
+    for (const Eigen::Vector2d& p : region_m) region.push_back({p.x(), p.y()});
+    j["region_m"] = region;
+  }
+  if (normal) {
+    j["normal"] = {normal->x(), normal->y(), normal->z()};
+    j["normal_max_angle_deg"] = normal_max_angle_deg;
+  }
+  return j;
+}
+
+TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<PhotographicObjectSpec>& objects,
+                                  const Plan& plan, const TargetSelection& selection,
+                                  const TargetRuleOptions& options) {
+  TargetSurface target;
+  const int n = mesh.NumTriangles();
+  Eigen::Vector3d bounds_lo, bounds_hi;
+  MeshBounds(mesh, &bounds_lo, &bounds_hi);
+  auto faces_down = [&](int t) { return mesh.FaceNormal(t).z() < options.down_facing_nz; };
+
+  for (const PhotographicObjectSpec& spec : objects) {
+    ObjectTarget object;
+    object.object = spec.index;
+    object.name = spec.name.empty() ? spec.json_path : spec.name;
+    object.type = ObjectTypeName(spec.type);
+    std::vector<int>& tris = object.triangles;
+    std::vector<Eigen::Vector2d> footprint;  // body faces
+    if (spec.type == ObjectType::kPlane && !spec.polygon_m.empty()) {
+      tris = PlaneTriangles(mesh, spec.polygon_m, options);
+      object.rule = "plane polygon: centroid within " + Fmt(options.plane_distance_m) + " m, normal within " +
+                    Fmt(options.plane_max_angle_deg) + " deg";
+    } else if (spec.type == ObjectType::kPlane) {
+      const auto group = std::find(mesh.groups.begin(), mesh.groups.end(), spec.group);
+      const int g = group == mesh.groups.end() ? -2 : static_cast<int>(group - mesh.groups.begin());
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (int t = 0; t < n; ++t) {
+        if (mesh.triangle_group[t] == g) mean += mesh.TriangleArea(t) * mesh.FaceNormal(t);
+      }
+      const double cos_max = std::cos(DegToRad(options.plane_max_angle_deg));
+      for (int t = 0; t < n; ++t) {
+        if (mesh.triangle_group[t] == g && mesh.FaceNormal(t).dot(mean.normalized()) >= cos_max) tris.push_back(t);
+      }
+      object.rule = "plane group \"" + spec.group + "\": normal within " + Fmt(options.plane_max_angle_deg) +
+                    " deg of the group's mean normal";
+    } else if (spec.type == ObjectType::kBody) {
+      if (spec.regular) {
+        footprint = spec.regular->Corners();
+      } else if (!spec.footprint_m.empty()) {
+        footprint = spec.footprint_m;
+      } else if (!spec.region_m.empty()) {
+        footprint = spec.region_m;
+      } else {
+        footprint = {{bounds_lo.x(), bounds_lo.y()}, {bounds_hi.x(), bounds_lo.y()}, {bounds_hi.x(), bounds_hi.y()},
+                     {bounds_lo.x(), bounds_hi.y()}};
+      }
+      const double z_min = spec.z_min_m.value_or(bounds_lo.z());
+      const double z_max = spec.z_max_m.value_or(bounds_hi.z());
+      const double margin = options.region_margin_m;
+      for (int t = 0; t < n; ++t) {
+        const Eigen::Vector3d c = mesh.TriangleCentroid(t);
+        const Eigen::Vector3d normal = mesh.FaceNormal(t);
+        const Eigen::Vector2d xy = c.head<2>();
+        if (normal.isZero() || faces_down(t) || c.z() <= z_min + 0.01 || c.z() > z_max + margin) continue;
+        if (!spec.top && normal.z() > options.up_facing_nz) continue;
+        if (!PointInPolygon(xy, footprint) && DistanceToPolygonBoundary(xy, footprint) > margin) continue;
+        tris.push_back(t);
+      }
+      object.rule = "body prism grown by " + Fmt(margin) + " m, above z_min " + Fmt(z_min) + " m, not facing down" +
+                    (spec.top ? "" : ", no roof (top false)");
+    } else if (spec.type == ObjectType::kLine || spec.type == ObjectType::kPoint) {
+      // The surface each of the object's viewpoints aims at, within a fraction of its footprint.
+      struct Aim {
+        Eigen::Vector3d target, from;
+        double radius;
+        bool facing;
+      };
+      std::vector<Aim> aims;
+      const double fraction = options.aim_radius_fraction;
+      for (const Strip& strip : plan.strips) {
+        if (strip.object != spec.index) continue;
+        for (const Viewpoint& v : strip.viewpoints) {
+          const double distance = v.distance_m > 0 ? v.distance_m : (v.target_m - v.position_m).norm();
+          aims.push_back({v.target_m, v.position_m, fraction * plan.camera.FootprintAtDistance(distance).minCoeff(), true});
+        }
+      }
+      if (aims.empty()) {  // no viewpoints: the object's own points, at the stand-off footprint
+        // The mission's stand-off (d = f_px x GSD), not the plan's: a baseline flies farther out,
+        // and its target must be the same surface as nook's plan's for a fair comparison.
+        const double stand_off = std::max(plan.camera.DistanceForGsd(plan.requirements.gsd_m), 1e-3);
+        const double radius = fraction * plan.camera.FootprintAtDistance(stand_off).minCoeff();
+        if (spec.type == ObjectType::kPoint && spec.at_m) aims.push_back({*spec.at_m, *spec.at_m, radius, false});
+        if (spec.type == ObjectType::kLine) {
+          const int steps = std::max(1, static_cast<int>(std::ceil((spec.to_m - spec.from_m).norm() / (0.5 * radius))));
+          for (int i = 0; i <= steps; ++i) {
+            const Eigen::Vector3d p = spec.from_m + (spec.to_m - spec.from_m) * (static_cast<double>(i) / steps);
+            aims.push_back({p, p, radius, false});
+          }
+        }
+      }
+      for (int t = 0; t < n; ++t) {
+        const Eigen::Vector3d c = mesh.TriangleCentroid(t);
+        const Eigen::Vector3d normal = mesh.FaceNormal(t);
+        if (normal.isZero() || faces_down(t)) continue;
+        for (const Aim& aim : aims) {
+          if ((c - aim.target).norm() > aim.radius) continue;
+          if (aim.facing && normal.dot(aim.from - c) <= 0) continue;
+          tris.push_back(t);
+          break;
+        }
+      }
+      object.rule = "surface within " + Fmt(fraction) + " x footprint of the points its viewpoints aim at, facing them";
+    } else {  // auto: what the planner extracted is not in plan.json; use its region
+      for (int t = 0; t < n; ++t) {
+        if (mesh.FaceNormal(t).isZero() || faces_down(t)) continue;
+        if (!spec.region_m.empty() && !PointInPolygon(mesh.TriangleCentroid(t).head<2>(), spec.region_m)) continue;
+        tris.push_back(t);
+      }
+      object.rule = spec.region_m.empty() ? "auto: every triangle not facing down"
+                                          : "auto: triangles in its region, not facing down";
+    }
+    object.face.assign(tris.size(), -1);
+    if (spec.type == ObjectType::kBody) {
+      for (size_t i = 0; i < tris.size(); ++i) {
+        const Eigen::Vector3d c = mesh.TriangleCentroid(tris[i]);
+        if (mesh.FaceNormal(tris[i]).z() > options.up_facing_nz) {
+          object.face[i] = -2;
+          continue;
+        }
+        double best = std::numeric_limits<double>::infinity();
+        for (size_t e = 0; e < footprint.size(); ++e) {
+          const double d = SegmentDistance(c.head<2>(), footprint[e], footprint[(e + 1) % footprint.size()]);
+          if (d < best) {
+            best = d;
+            object.face[i] = static_cast<int>(e);
+          }
+        }
+      }
+    }
+    target.objects.push_back(std::move(object));
+  }
+
+  target.mask.assign(n, 0);
+  if (!selection.Empty()) {
+    const double cos_max = std::cos(DegToRad(selection.normal_max_angle_deg));
+    for (int t = 0; t < n; ++t) {
+      const Eigen::Vector3d normal = mesh.FaceNormal(t);
+      if (normal.isZero()) continue;
+      if (!selection.groups.empty() &&
+          std::find(selection.groups.begin(), selection.groups.end(), mesh.groups[mesh.triangle_group[t]]) ==
+              selection.groups.end()) continue;
+      if (!selection.materials.empty() &&
+          std::find(selection.materials.begin(), selection.materials.end(),
+                    mesh.materials[mesh.triangle_material[t]].name) == selection.materials.end()) continue;
+      if (!selection.region_m.empty() && !PointInPolygon(mesh.TriangleCentroid(t).head<2>(), selection.region_m)) continue;
+      if (selection.normal && normal.dot(selection.normal->normalized()) < cos_max) continue;
+      target.mask[t] = 1;
+    }
+    target.rule = "selection";
+    target.rule_json = {{"mode", "selection"}, {"selection", selection.ToJson()}};
+  } else if (!objects.empty()) {
+    for (const ObjectTarget& object : target.objects) {
+      for (int t : object.triangles) target.mask[t] = 1;
+    }
+    target.rule = "objects";
+    nlohmann::ordered_json rules = nlohmann::ordered_json::array();
+    for (const ObjectTarget& object : target.objects) rules.push_back({{"object", object.object}, {"rule", object.rule}});
+    target.rule_json = {{"mode", "objects"}, {"objects", rules}};
+  } else {
+    for (int t = 0; t < n; ++t) target.mask[t] = !mesh.FaceNormal(t).isZero() && !faces_down(t);
+    target.rule = "all";
+    target.rule_json = {{"mode", "all"}, {"rule", "every triangle that does not face down (no objects)"}};
+  }
+  nlohmann::ordered_json options_json = {{"plane_distance_m", options.plane_distance_m},
+                                         {"plane_max_angle_deg", options.plane_max_angle_deg},
+                                         {"region_margin_m", options.region_margin_m},
+                                         {"down_facing_normal_z", options.down_facing_nz},
+                                         {"up_facing_normal_z", options.up_facing_nz},
+                                         {"aim_radius_fraction", options.aim_radius_fraction}};
+  target.rule_json["options"] = options_json;
+  return target;
+}
+
+}  // namespace nook::evaluation

@@ -1,0 +1,67 @@
+// The target surface: which triangles a mission is meant to photograph, per object and in all
+// (README_EVALUATION.md "Target surface"). Coverage is measured over these triangles only.
+#pragma once
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/mesh.h"
+#include "core/mission.h"
+#include "core/plan.h"
+
+namespace nook::evaluation {
+
+// Defaults of the per-object rules.
+struct TargetRuleOptions {
+  double plane_distance_m = 0.5;      // plane: centroid within this of the polygon
+  double plane_max_angle_deg = 60.0;  // plane: normal within this of the polygon's normal
+  double region_margin_m = 2.0;       // body: prism grown by this (EvaluationSpec::region_margin_m)
+  double down_facing_nz = -0.5;       // "faces down": normal z below this (within 60 deg of -Z)
+  double up_facing_nz = 0.866;        // body without `top`: normal z above this is the roof, not a target
+  double aim_radius_fraction = 0.25;  // line/point: radius = this x the smaller footprint side
+};
+
+// A selection that replaces the per-object rule for the mission-level target. Every filter that is
+// set must hold (an empty list or absent value does not filter).
+struct TargetSelection {
+  std::vector<std::string> groups;     // Mesh::groups names
+  std::vector<std::string> materials;  // Material::name values
+  std::vector<Eigen::Vector2d> region_m;  // XY polygon the centroid must lie in
+  std::optional<Eigen::Vector3d> normal;  // unit; with max angle normal_max_angle_deg
+  double normal_max_angle_deg = 60.0;
+  bool all = false;                    // every non-degenerate triangle (no other filter needed)
+  bool Empty() const { return groups.empty() && materials.empty() && region_m.empty() && !normal && !all; }
+  nlohmann::ordered_json ToJson() const;
+};
+
+struct ObjectTarget {
+  int object = -1;
+  std::string name;     // user label or "objects[i]"
+  std::string type;     // "plane", "body", ...
+  std::string rule;     // the rule in words, for coverage.json
+  std::vector<int> triangles;  // ascending
+  std::vector<int> face;       // parallel to triangles: body face index, -2 for top, -1 otherwise
+};
+
+struct TargetSurface {
+  std::vector<ObjectTarget> objects;
+  std::vector<uint8_t> mask;  // per mesh triangle: 1 when in the mission-level target
+  std::string rule;           // "objects", "selection" or "all (no objects)"
+  nlohmann::ordered_json rule_json;
+};
+
+// Per-object targets from the mission's objects (and the plan's viewpoints for lines and points);
+// the mission-level mask is their union, or `selection` when it is not empty. A mission without
+// objects (a bare plan) targets every triangle that does not face down.
+TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<PhotographicObjectSpec>& objects,
+                                  const Plan& plan, const TargetSelection& selection,
+                                  const TargetRuleOptions& options);
+
+// Point-in-polygon (even-odd) and distance to a polygon's boundary, XY.
+bool PointInPolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& polygon);
+double DistanceToPolygonBoundary(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& polygon);
+
+}  // namespace nook::evaluation

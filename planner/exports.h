@@ -1,0 +1,47 @@
+// Flight-controller and GIS exports of plan.path (field lists: reference/formats.md,
+// "Flight-controller mission formats"; README_PATH.md documents every file).
+//
+// Always: waypoints.csv (local proxy-frame coordinates; WGS84 columns filled when the proxy has a
+// CRS). With proxy.crs: path.geojson, path.kml (preview: one line per sortie, one point per
+// photo), and per sortie mission.kmz (DJI WPML), mission.plan (QGroundControl), mission.waypoints
+// (QGC WPL 110), litchi.csv; with several sorties the files are named mission_<k>.kmz etc.
+// Flight-controller files hold a sortie's airborne waypoints (the take-off/landing points on the
+// ground are the controllers' own take-off and return-to-home).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/mission.h"
+#include "core/plan.h"
+
+namespace nook::planner {
+
+struct ExportOptions {
+  // Height reference of the geo-referenced files; default flight.height_reference.
+  std::optional<HeightReference> height_reference;
+  // Throw nook::InputError when the proxy has no CRS (the CSV is still written first).
+  bool require_georeference = false;
+  int drone_enum = 77;    // WPML droneEnumValue (77: Mavic 3 Enterprise series)
+  int payload_enum = 66;  // WPML payloadEnumValue (66: M3E camera)
+};
+
+struct ExportSummary {
+  std::vector<std::filesystem::path> files;
+  bool georeferenced = false;
+  std::string message;  // why geo-referenced files were skipped, "" otherwise
+};
+
+// Writes the exports of plan.path into `dir` (created). Sorties come from plan.stats["sorties"]
+// (first/last waypoint), else the whole path is one sortie. Throws nook::Error when a file cannot
+// be written, nook::InputError for a missing CRS when required or an EGM96 reference without the
+// geoid grid.
+ExportSummary WriteFlightExports(const Plan& plan, const Mission& mission, const std::filesystem::path& dir,
+                                 const ExportOptions& options = {});
+
+// Litchi's CSV header (46 comma-separated names, formats.md).
+std::string LitchiHeader();
+
+}  // namespace nook::planner

@@ -1,0 +1,429 @@
+#include "planner/flight_path.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "core/mesh_io.h"
+#include "core/pose.h"
+
+namespace nook::planner {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// The lowest point above take-off from which flying is safe (clearance, min altitude).
+std::optional<Eigen::Vector3d> SafeHeight(const SafetyChecker& safety, const Eigen::Vector3d& takeoff, double margin) {
+  const double start = std::max(safety.MinZ(), takeoff.z() + safety.clearance_m() + margin);
+  for (double z = start; z <= safety.MaxZ(); z += 0.5) {
+    const Eigen::Vector3d p(takeoff.x(), takeoff.y(), z);
+    if (safety.PointSafe(p, margin)) return p;
+  }
+  return std::nullopt;
+}
+
+bool ColumnClear(const SafetyChecker& safety, const Eigen::Vector3d& takeoff, const Eigen::Vector3d& top) {
+  return !safety.CrossesProxy(takeoff, top) && safety.SegmentSafe(top, top);
+}
+
+Eigen::Vector3d Direction(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
+  const Eigen::Vector3d d = to - from;
+  return d.norm() > 1e-9 ? Eigen::Vector3d(d.normalized()) : Eigen::Vector3d::Zero();
+}
+
+Waypoint TransitWaypoint(const Eigen::Vector3d& p) {
+  Waypoint w;
+  w.position_m = p;
+  return w;
+}
+
+// Heading of transit waypoints along the flight direction (kept on vertical legs).
+void FillTransitHeadings(std::vector<Waypoint>* path) {
+  double heading = 0.0;
+  for (size_t i = 0; i < path->size(); ++i) {
+    Waypoint& w = (*path)[i];
+    if (w.photo) {
+      heading = w.heading_deg;
+      continue;
+    }
+    if (i + 1 < path->size()) {
+      const Eigen::Vector3d d = (*path)[i + 1].position_m - w.position_m;
+      if (d.head<2>().norm() > 0.05) heading = WrapHeadingDeg(RadToDeg(std::atan2(d.x(), d.y())));
+    }
+    w.heading_deg = heading;
+  }
+}
+
+}  // namespace
+
+void PathOptions::Check() const {
+  safety.Check();
+  transitions.Check();
+  tour.Check();
+  if (!(energy.mass_kg > 0) || !(energy.hover_power_w >= 0) || !(energy.climb_efficiency > 0))
+    throw InputError("path: energy model needs mass_kg > 0, hover_power_w >= 0, climb_efficiency > 0");
+}
+
+std::string PathSummary::BriefReport() const {
+  std::ostringstream out;
+  out.precision(1);
+  out << std::fixed << strips_flown << " strips flown (" << strips_rejected << " rejected), " << total.photos
+      << " photos, " << sorties.size() << " sortie(s), " << total.length_m << " m (" << total.climb_m
+      << " m climb), " << total.time_s / 60 << " min, " << total.energy_wh << " Wh; transitions: " << straight
+      << " straight, " << climbs << " climb, " << arounds << " around; tour " << tour.method;
+  return out.str();
+}
+
+Eigen::Vector3d DefaultTakeoff(const Mission& mission, const RayCaster& caster) {
+  Eigen::Vector3d lo, hi;
+  if (caster.mesh().NumTriangles() == 0) return Eigen::Vector3d::Zero();
+  MeshBounds(caster.mesh(), &lo, &hi);
+  const double offset = mission.StandOffDistanceM() + mission.requirements.min_clearance_m + 5.0;
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  const Eigen::Vector3d candidates[] = {{centre.x(), lo.y() - offset, lo.z()},
+                                        {lo.x() - offset, centre.y(), lo.z()},
+                                        {centre.x(), hi.y() + offset, lo.z()},
+                                        {hi.x() + offset, centre.y(), lo.z()}};
+  for (const Eigen::Vector3d& c : candidates) {
+    const SafetyChecker safety(caster, mission.flight, mission.requirements.min_clearance_m, c);
+    const auto top = SafeHeight(safety, c, TransitionOptions().margin_m);  // as BuildFlightPath asks
+    if (top && ColumnClear(safety, c, *top)) return c;
+  }
+  return candidates[0];
+}
+
+PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Plan* plan, const PathOptions& options) {
+  options.Check();
+  PathSummary summary;
+  const FlightSpec& flight = mission.flight;
+  const CostWeights weights = CostWeights::From(flight);
+  summary.takeoff_m = flight.takeoff_m ? *flight.takeoff_m : DefaultTakeoff(mission, caster);
+  const SafetyChecker safety(caster, flight, mission.requirements.min_clearance_m, summary.takeoff_m);
+  plan->path.clear();
+
+  // 1. Safety of the strips.
+  summary.safety = CheckAndRepairStrips(safety, plan->camera, &plan->strips, options.safety);
+  std::vector<int> flown;  // indices into plan->strips
+  for (size_t s = 0; s < plan->strips.size(); ++s) {
+    const StripSafety& result = summary.safety[s];
+    if (result.status != "ok") {
+      plan->warnings.push_back({plan->strips[s].object, result.message});
+      NOOK_LOG(kWarning) << result.message;
+    }
+    if (result.status == "rejected") ++summary.strips_rejected;
+    else if (!plan->strips[s].viewpoints.empty()) flown.push_back(static_cast<int>(s));
+  }
+
+  // 2. The safe height above take-off: the depot of the tour.
+  const auto top = SafeHeight(safety, summary.takeoff_m, options.transitions.margin_m);
+  if (!top || !ColumnClear(safety, summary.takeoff_m, *top)) {
+    summary.ok = false;
+    summary.message = "no clear climb from the take-off point to a safe height";
+    plan->warnings.push_back({-1, summary.message});
+    return summary;
+  }
+  const Eigen::Vector3d depot = *top;
+
+  // 3. Ends and their flight directions (leaving at end e = flying towards it).
+  const int n = static_cast<int>(flown.size()) + 1;
+  std::vector<Eigen::Vector3d> end_point(2 * n, depot), out_dir(2 * n, Eigen::Vector3d::Zero());
+  std::vector<double> node_cost(n, 0.0);
+  for (int k = 1; k < n; ++k) {
+    const std::vector<Viewpoint>& vps = plan->strips[flown[k - 1]].viewpoints;
+    end_point[2 * k] = vps.front().position_m;
+    end_point[2 * k + 1] = vps.back().position_m;
+    if (vps.size() > 1) {
+      out_dir[2 * k] = Direction(vps[1].position_m, vps[0].position_m);
+      out_dir[2 * k + 1] = Direction(vps[vps.size() - 2].position_m, vps.back().position_m);
+    }
+    std::vector<Eigen::Vector3d> points;
+    for (const Viewpoint& v : vps) points.push_back(v.position_m);
+    node_cost[k] = PolylineCost(points, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), weights);
+  }
+
+  // 4. Eq. 3 costs between all ends: straight when clear, else the grid detour estimate.
+  Eigen::Vector3d region_lo = depot, region_hi = depot;
+  for (const Eigen::Vector3d& p : end_point) {
+    region_lo = region_lo.cwiseMin(p);
+    region_hi = region_hi.cwiseMax(p);
+  }
+  if (caster.mesh().NumTriangles() > 0) {
+    Eigen::Vector3d lo, hi;
+    MeshBounds(caster.mesh(), &lo, &hi);
+    const Eigen::Vector3d pad = Eigen::Vector3d::Constant(safety.clearance_m() + options.transitions.margin_m + 3.0);
+    region_lo = region_lo.cwiseMin(lo - pad);
+    region_hi = region_hi.cwiseMax(hi + pad);
+  }
+  // Detours around a no-fly volume need the space beside it.
+  for (const NoFlyVolume& volume : flight.no_fly) {
+    for (const Eigen::Vector2d& c : volume.polygon_m) {
+      const double pad = safety.clearance_m() + 3.0;
+      region_lo = region_lo.cwiseMin(Eigen::Vector3d(c.x() - pad, c.y() - pad, volume.z_min_m));
+      region_hi = region_hi.cwiseMax(Eigen::Vector3d(c.x() + pad, c.y() + pad, volume.z_max_m + pad));
+    }
+  }
+  region_lo -= Eigen::Vector3d::Constant(3.0);
+  region_hi += Eigen::Vector3d::Constant(3.0);
+  const TransitionPlanner transitions(safety, weights, region_lo, region_hi, options.transitions);
+  const int m = 2 * n;
+  std::vector<double> matrix(static_cast<size_t>(m) * m, kInfeasibleCost);
+  std::vector<uint8_t> blocked(static_cast<size_t>(m) * m, 0);
+  tbb::parallel_for(0, m, [&](int a) {
+    for (int b = a + 1; b < m; ++b) {
+      if ((a >> 1) == (b >> 1)) continue;
+      if (safety.SegmentSafe(end_point[a], end_point[b])) {
+        const double c = PolylineCost({end_point[a], end_point[b]}, out_dir[a], -out_dir[b], weights);
+        matrix[a * m + b] = matrix[b * m + a] = c;
+      } else {
+        blocked[a * m + b] = 1;
+      }
+    }
+  });
+  if (std::find(blocked.begin(), blocked.end(), 1) != blocked.end()) {
+    // Only the blocked pairs a < b (the costs are symmetric).
+    std::vector<std::vector<int>> wanted(m);
+    for (int a = 0; a < m; ++a) {
+      for (int b = a + 1; b < m; ++b) {
+        if (blocked[a * m + b]) wanted[a].push_back(b);
+      }
+    }
+    const std::vector<std::vector<double>> grid = transitions.GridCosts(end_point, end_point, &wanted);
+    for (int a = 0; a < m; ++a) {
+      for (int b = a + 1; b < m; ++b) {
+        if (!blocked[a * m + b] || !std::isfinite(grid[a][b])) continue;
+        const double turns = PolylineCost({end_point[a], end_point[b]}, out_dir[a], -out_dir[b], weights) -
+                             PolylineCost({end_point[a], end_point[b]}, {}, {}, weights);
+        matrix[a * m + b] = matrix[b * m + a] = grid[a][b] + turns;
+      }
+    }
+  }
+
+  // 5. Strips no feasible transition reaches are left out.
+  std::vector<char> reachable(n, 0);
+  reachable[0] = 1;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int i = 0; i < n; ++i) {
+      if (!reachable[i]) continue;
+      for (int j = 0; j < n; ++j) {
+        if (reachable[j]) continue;
+        for (int ea : {2 * i, 2 * i + 1}) {
+          for (int eb : {2 * j, 2 * j + 1}) {
+            if (matrix[ea * m + eb] < kInfeasibleCost) reachable[j] = 1, changed = true;
+          }
+        }
+      }
+    }
+  }
+  std::vector<int> keep = {0};
+  for (int k = 1; k < n; ++k) {
+    if (reachable[k]) {
+      keep.push_back(k);
+      continue;
+    }
+    const Strip& strip = plan->strips[flown[k - 1]];
+    const std::string message = "strip " + strip.id + ": no collision-free transition reaches it; left out of the path";
+    plan->warnings.push_back({strip.object, message});
+    NOOK_LOG(kWarning) << message;
+    ++summary.strips_rejected;
+  }
+  const int nk = static_cast<int>(keep.size());
+  std::vector<double> kept_matrix(static_cast<size_t>(4) * nk * nk, kInfeasibleCost), kept_cost(nk);
+  for (int i = 0; i < nk; ++i) {
+    kept_cost[i] = node_cost[keep[i]];
+    for (int j = 0; j < nk; ++j) {
+      for (int s = 0; s < 2; ++s) {
+        for (int t = 0; t < 2; ++t) {
+          kept_matrix[(2 * i + s) * 2 * nk + 2 * j + t] = matrix[(2 * keep[i] + s) * m + 2 * keep[j] + t];
+        }
+      }
+    }
+  }
+
+  // 6. The order (Eq. 3).
+  const TourProblem problem = TourProblem::FromMatrix(nk, std::move(kept_matrix), std::move(kept_cost));
+  summary.tour = SolveTour(problem, options.tour);
+
+  // 7. Waypoints, sortie by sortie: strips in tour order until the battery or the waypoint limit.
+  auto end_of = [&](int kept_end) { return 2 * keep[kept_end >> 1] + (kept_end & 1); };
+  const double usable_s = flight.battery_minutes > 0 ? flight.battery_minutes * 60.0 * (1.0 - flight.battery_reserve) : kInf;
+  const int max_waypoints = flight.max_waypoints > 0 ? flight.max_waypoints : std::numeric_limits<int>::max();
+  struct Leg {
+    Transition to;  // from the previous exit (or depot) to this strip's entry
+    int entry = 0;  // end index in end_point
+  };
+  std::map<std::pair<int, int>, Transition> cache;
+  auto transition = [&](int a, int b) -> const Transition& {
+    auto key = std::make_pair(a, b);
+    auto it = cache.find(key);
+    if (it == cache.end()) {
+      it = cache.emplace(key, transitions.Plan(end_point[a], out_dir[a], end_point[b], -out_dir[b])).first;
+    }
+    return it->second;
+  };
+  auto append_strip = [&](std::vector<Waypoint>* out, int entry) {
+    const Strip& strip = plan->strips[flown[(entry >> 1) - 1]];
+    const bool reversed = entry & 1;
+    for (size_t i = 0; i < strip.viewpoints.size(); ++i) {
+      const Viewpoint& v = strip.viewpoints[reversed ? strip.viewpoints.size() - 1 - i : i];
+      Waypoint w;
+      w.position_m = v.position_m;
+      w.heading_deg = v.heading_deg;
+      w.pitch_deg = v.pitch_deg;
+      w.photo = true;
+      w.strip = strip.id;
+      w.viewpoint = v.id;
+      out->push_back(w);
+    }
+  };
+  auto append_transition = [&](std::vector<Waypoint>* out, const Transition& t) {
+    for (size_t i = 1; i + 1 < t.points.size(); ++i) out->push_back(TransitWaypoint(t.points[i]));
+  };
+  // Waypoints of one sortie flying `legs` then home.
+  auto build_sortie = [&](const std::vector<Leg>& legs, const Transition& home) {
+    std::vector<Waypoint> out = {TransitWaypoint(summary.takeoff_m), TransitWaypoint(depot)};
+    for (const Leg& leg : legs) {
+      append_transition(&out, leg.to);
+      append_strip(&out, leg.entry);
+    }
+    append_transition(&out, home);
+    out.push_back(TransitWaypoint(depot));
+    out.push_back(TransitWaypoint(summary.takeoff_m));
+    FillTransitHeadings(&out);
+    return out;
+  };
+  std::vector<Leg> legs;
+  std::vector<Waypoint> current;
+  int previous_exit = 1;  // the depot
+  auto close_sortie = [&]() {
+    if (legs.empty()) return;
+    Sortie sortie;
+    sortie.first_waypoint = static_cast<int>(plan->path.size());
+    for (const Leg& leg : legs) sortie.strips.push_back(plan->strips[flown[(leg.entry >> 1) - 1]].id);
+    plan->path.insert(plan->path.end(), current.begin(), current.end());
+    sortie.last_waypoint = static_cast<int>(plan->path.size()) - 1;
+    sortie.stats = ComputePathStats(plan->path, sortie.first_waypoint, sortie.last_waypoint, flight, options.energy);
+    summary.sorties.push_back(sortie);
+    legs.clear();
+    current.clear();
+    previous_exit = 1;
+  };
+  auto reject = [&](const Strip& strip) {
+    const std::string message = "strip " + strip.id + ": no collision-free transition found; left out of the path";
+    plan->warnings.push_back({strip.object, message});
+    NOOK_LOG(kWarning) << message;
+    ++summary.strips_rejected;
+  };
+  for (size_t k = 1; k < summary.tour.entries.size(); ++k) {
+    const int entry = end_of(summary.tour.entries[k]);
+    const Strip& strip = plan->strips[flown[(entry >> 1) - 1]];
+    const Transition& home = transition(entry ^ 1, 0);
+    if (!home.feasible) {
+      reject(strip);
+      continue;
+    }
+    // Try to append to the current sortie, else start a new one from the depot.
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      const Transition& to = transition(previous_exit, entry);
+      if (!to.feasible) {
+        if (legs.empty()) {
+          reject(strip);
+          break;
+        }
+        close_sortie();
+        continue;
+      }
+      std::vector<Leg> trial = legs;
+      trial.push_back({to, entry});
+      std::vector<Waypoint> candidate = build_sortie(trial, home);
+      const PathStats stats = ComputePathStats(candidate, 0, candidate.size() - 1, flight, options.energy);
+      const bool fits = stats.time_s <= usable_s && stats.waypoints <= max_waypoints;
+      if (fits || legs.empty()) {
+        if (!fits) {
+          const std::string message = "strip " + strip.id + " alone exceeds the battery or waypoint limit of a sortie";
+          plan->warnings.push_back({strip.object, message});
+          NOOK_LOG(kWarning) << message;
+        }
+        legs = std::move(trial);
+        current = std::move(candidate);
+        previous_exit = entry ^ 1;
+        break;
+      }
+      close_sortie();
+    }
+  }
+  close_sortie();
+
+  // 8. Statistics.
+  summary.strips_flown = 0;
+  for (const Sortie& s : summary.sorties) summary.strips_flown += static_cast<int>(s.strips.size());
+  if (!plan->path.empty()) {
+    summary.total = ComputePathStats(plan->path, 0, plan->path.size() - 1, flight, options.energy);
+  }
+  // Count the transitions actually flown and their true Eq. 3 cost.
+  auto count = [&](const Transition& t) {
+    summary.flown_cost += t.cost;
+    if (t.kind == "straight") ++summary.straight;
+    else if (t.kind == "climb") ++summary.climbs;
+    else if (t.kind == "around") ++summary.arounds;
+  };
+  {
+    int exit_end = 1;
+    size_t sortie_index = 0, strips_in_sortie = 0;
+    for (size_t k = 1; k < summary.tour.entries.size() && sortie_index < summary.sorties.size(); ++k) {
+      const int entry = end_of(summary.tour.entries[k]);
+      const std::string& id = plan->strips[flown[(entry >> 1) - 1]].id;
+      const Sortie& sortie = summary.sorties[sortie_index];
+      if (std::find(sortie.strips.begin(), sortie.strips.end(), id) == sortie.strips.end()) continue;
+      count(transition(exit_end, entry));
+      summary.flown_cost += node_cost[entry >> 1];
+      exit_end = entry ^ 1;
+      if (++strips_in_sortie == sortie.strips.size()) {
+        count(transition(exit_end, 0));
+        exit_end = 1;
+        strips_in_sortie = 0;
+        ++sortie_index;
+      }
+    }
+  }
+  summary.ok = summary.strips_flown > 0;
+  summary.message = summary.ok ? summary.BriefReport() : "no strip can be flown safely";
+
+  nlohmann::json sorties = nlohmann::json::array();
+  for (size_t i = 0; i < summary.sorties.size(); ++i) {
+    const Sortie& s = summary.sorties[i];
+    nlohmann::json j = s.stats.ToJson();
+    j["index"] = i + 1;
+    j["first_waypoint"] = s.first_waypoint;
+    j["last_waypoint"] = s.last_waypoint;
+    j["strips"] = s.strips;
+    sorties.push_back(j);
+  }
+  nlohmann::json repairs = nlohmann::json::array();
+  for (const StripSafety& r : summary.safety) {
+    if (r.status == "ok") continue;
+    repairs.push_back({{"strip", r.strip}, {"status", r.status}, {"problem", r.problem}, {"points_moved", r.points_moved},
+                       {"lift_m", r.lift_m}, {"max_gsd_m", r.max_gsd_m}});
+  }
+  plan->stats = summary.total.ToJson();
+  plan->stats["takeoff_m"] = {summary.takeoff_m.x(), summary.takeoff_m.y(), summary.takeoff_m.z()};
+  plan->stats["strips_flown"] = summary.strips_flown;
+  plan->stats["strips_rejected"] = summary.strips_rejected;
+  plan->stats["sorties"] = sorties;
+  plan->stats["energy_model"] = options.energy.ToJson();
+  plan->stats["tour"] = {{"method", summary.tour.method}, {"cost", summary.tour.cost},
+                         {"lower_bound", summary.tour.lower_bound}, {"exact", summary.tour.exact},
+                         {"flown_cost", summary.flown_cost},
+                         {"weights", {{"alpha", weights.alpha}, {"beta", weights.beta}, {"gamma", weights.gamma}}}};
+  plan->stats["transitions"] = {{"straight", summary.straight}, {"climb", summary.climbs}, {"around", summary.arounds}};
+  plan->stats["repairs"] = repairs;
+  return summary;
+}
+
+}  // namespace nook::planner
