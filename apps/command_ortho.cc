@@ -1,5 +1,5 @@
 // nook ortho MISSION.json --view dom|facade:AZ|facades --gsd G --dodge ... --out DIR: orthographic
-// DOM GeoTIFF and facade elevations of the proxy (paper 4.3). ortho/README_ORTHO.md has the details.
+// DOM GeoTIFF and facade elevations of the proxy (paper 4.3). ortho/docs/ortho.md has the details.
 #include <cstdio>
 #include <sstream>
 

@@ -64,36 +64,32 @@ void RunCommandOrThrow(const std::vector<std::string>& args) {
   if (code != 0) throw Error(line + " exited with " + std::to_string(code));
 }
 
-// The mission's "render" and "ortho" sections: options of `nook run` (README "Mission file").
+// The mission's "run" section: options of `nook run` (README "Mission file"). The "ortho" section
+// belongs to `nook ortho`, which reads it itself.
 struct RunSettings {
   int preview_width_px = 1368;
   std::string backend = "auto";
   std::string outputs = "color";
-  double ortho_gsd_m = 0.0;  // 0: chosen from the proxy size
   std::vector<std::string> ortho_views = {"dom", "facades"};
-  std::string dodge = "wallis";
+  bool ortho_gsd_given = false;    // ortho.gsd_m in the mission
+  bool ortho_dodge_given = false;  // ortho.dodge in the mission
 };
 
 RunSettings ReadRunSettings(const Mission& mission) {
   RunSettings settings;
   const std::string file = mission.file.string();
-  if (!mission.render.is_null()) {
-    const JsonReader render(mission.render, file, "render");
-    render.ExpectOnlyKeys({"preview_width_px", "backend", "outputs"});
-    settings.preview_width_px = render.Integer("preview_width_px", settings.preview_width_px);
-    if (settings.preview_width_px < 16) render.FailAt("preview_width_px", "must be at least 16");
-    settings.backend = render.String("backend", settings.backend);
+  if (!mission.run.is_null()) {
+    const JsonReader run(mission.run, file, "run");
+    run.ExpectOnlyKeys({"preview_width_px", "backend", "outputs", "ortho_views"});
+    settings.preview_width_px = run.Integer("preview_width_px", settings.preview_width_px);
+    if (settings.preview_width_px < 16) run.FailAt("preview_width_px", "must be at least 16");
+    settings.backend = run.String("backend", settings.backend);
     if (settings.backend != "auto" && settings.backend != "egl" && settings.backend != "osmesa") {
-      render.FailAt("backend", "= \"" + settings.backend + "\": must be auto, egl or osmesa");
+      run.FailAt("backend", "= \"" + settings.backend + "\": must be auto, egl or osmesa");
     }
-    settings.outputs = render.String("outputs", settings.outputs);
-  }
-  if (!mission.ortho.is_null()) {
-    const JsonReader ortho(mission.ortho, file, "ortho");
-    ortho.ExpectOnlyKeys({"gsd_m", "views", "dodge"});
-    if (ortho.Has("gsd_m")) settings.ortho_gsd_m = ortho.Positive("gsd_m");
-    if (ortho.Has("views")) {
-      const JsonReader views = ortho.Child("views");
+    settings.outputs = run.String("outputs", settings.outputs);
+    if (run.Has("ortho_views")) {
+      const JsonReader views = run.Child("ortho_views");
       views.ExpectArray();
       settings.ortho_views.clear();
       for (size_t i = 0; i < views.Size(); ++i) {
@@ -102,11 +98,9 @@ RunSettings ReadRunSettings(const Mission& mission) {
         settings.ortho_views.push_back(view.get<std::string>());
       }
     }
-    settings.dodge = ortho.String("dodge", settings.dodge);
-    if (settings.dodge != "none" && settings.dodge != "wallis" && settings.dodge != "mask") {
-      ortho.FailAt("dodge", "= \"" + settings.dodge + "\": must be none, wallis or mask");
-    }
   }
+  settings.ortho_gsd_given = mission.ortho.is_object() && mission.ortho.contains("gsd_m");
+  settings.ortho_dodge_given = mission.ortho.is_object() && mission.ortho.contains("dodge");
   return settings;
 }
 
@@ -178,7 +172,7 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
   const std::string proxy = FileFingerprint(mission.proxy.path);
   const fs::path plan_json = out / "plan" / "plan.json";
 
-  runner.Run("plan", MissionWithout(mission, {"render", "ortho", "evaluation"}) + proxy, {plan_json},
+  runner.Run("plan", MissionWithout(mission, {"run", "ortho", "evaluation"}) + proxy, {plan_json},
              [&] { RunCommandOrThrow({"plan", mission_path, "--out", (out / "plan").string()}); });
 
   const std::string render_width = options.full_size_previews ? "0" : std::to_string(settings.preview_width_px);
@@ -190,23 +184,29 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
                RunCommandOrThrow(args);
              });
 
-  runner.Run("evaluate", FileFingerprint(plan_json) + MissionWithout(mission, {"render", "ortho"}),
+  runner.Run("evaluate", FileFingerprint(plan_json) + MissionWithout(mission, {"run", "ortho"}),
              {out / "evaluation" / "coverage.json"},
              [&] { RunCommandOrThrow({"evaluate", plan_json.string(), "--out", (out / "evaluation").string()}); });
 
-  std::string ortho_fingerprint = MissionWithout(mission, {"render", "evaluation", "objects", "flight",
-                                                           "requirements"}) + proxy;
-  runner.Run("ortho", ortho_fingerprint, {out / "ortho"}, [&] {
+  // The DOM and facades depend on the proxy, its placement and the ortho settings only (and on the
+  // GSD, their default pixel size).
+  json ortho_inputs = {mission.raw["proxy"], mission.raw.value("ortho", json()), mission.requirements.gsd_m,
+                       settings.ortho_views};
+  runner.Run("ortho", ortho_inputs.dump() + proxy, {out / "ortho"}, [&] {
     for (const std::string& view : settings.ortho_views) {
-      std::vector<std::string> args = {"ortho", mission_path, "--view", view, "--dodge", settings.dodge,
-                                       "--out", (out / "ortho").string()};
-      if (settings.ortho_gsd_m > 0) args.insert(args.end(), {"--gsd", std::to_string(settings.ortho_gsd_m)});
+      std::vector<std::string> args = {"ortho", mission_path, "--view", view, "--out", (out / "ortho").string()};
+      // Defaults of a run: Wallis dodging, and a DOM/facade pixel of twice the photo GSD (the proxy's
+      // textures rarely carry more), unless the mission's ortho section says otherwise.
+      if (!settings.ortho_dodge_given) args.insert(args.end(), {"--dodge", "wallis"});
+      if (!settings.ortho_gsd_given) {
+        args.insert(args.end(), {"--gsd", std::to_string(std::max(0.005, 2 * mission.requirements.gsd_m))});
+      }
       RunCommandOrThrow(args);
     }
   });
 
   if (!options.baselines.empty()) {
-    runner.Run("baselines", MissionWithout(mission, {"render", "ortho"}) + proxy + [&] {
+    runner.Run("baselines", MissionWithout(mission, {"run", "ortho"}) + proxy + [&] {
       std::string names;
       for (const std::string& b : options.baselines) names += b + ",";
       return names;

@@ -1,3 +1,4 @@
+#include "core/html.h"
 #include "apps/run_report.h"
 
 #include <cstdio>
@@ -15,20 +16,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-
-std::string Escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 json ReadJsonOrNull(const fs::path& path) {
   if (!fs::exists(path)) return nullptr;
@@ -111,20 +98,20 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
   const json coverage = ReadJsonOrNull(out / "evaluation" / "coverage.json");
   std::ostringstream html;
   const std::string title = mission.raw.value("name", mission.file.stem().string());
-  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>nook: " << Escape(title)
+  html << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>nook: " << HtmlEscape(title)
        << "</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1200px;color:#222}"
           "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}"
           "th{background:#eee}td:first-child,th:first-child{text-align:left}img{max-width:100%;border:1px solid #ccc}"
           ".missing{color:#a00}.grid{display:flex;flex-wrap:wrap;gap:12px}.grid figure{margin:0;max-width:380px}"
           "</style></head><body>\n";
-  html << "<h1>nook: " << Escape(title) << "</h1>\n<p>Mission <code>" << Escape(mission.file.string())
-       << "</code>, proxy <code>" << Escape(mission.proxy.path.filename().string()) << "</code>, camera "
-       << Escape(mission.camera.name) << ", target GSD " << mission.requirements.gsd_m * 1000 << " mm, stand-off "
+  html << "<h1>nook: " << HtmlEscape(title) << "</h1>\n<p>Mission <code>" << HtmlEscape(mission.file.string())
+       << "</code>, proxy <code>" << HtmlEscape(mission.proxy.path.filename().string()) << "</code>, camera "
+       << HtmlEscape(mission.camera.name) << ", target GSD " << mission.requirements.gsd_m * 1000 << " mm, stand-off "
        << Number(mission.StandOffDistanceM(), "%.2f") << " m.</p>\n";
 
   html << "<h2>Key numbers</h2>\n<table><tr><th>quantity</th><th>value</th></tr>\n";
   auto row = [&](const std::string& name, const std::string& value) {
-    html << "<tr><td>" << Escape(name) << "</td><td>" << Escape(value) << "</td></tr>\n";
+    html << "<tr><td>" << HtmlEscape(name) << "</td><td>" << HtmlEscape(value) << "</td></tr>\n";
   };
   row("photos", Number(At(plan, "stats.viewpoints"), "%.0f"));
   row("strips", Number(At(plan, "stats.strips"), "%.0f"));
@@ -141,7 +128,7 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
   html << "</table>\n";
   if (plan.is_object() && plan.contains("warnings") && !plan["warnings"].empty()) {
     html << "<h3>Planner warnings</h3><ul>\n";
-    for (const json& warning : plan["warnings"]) html << "<li>" << Escape(warning.value("message", "")) << "</li>\n";
+    for (const json& warning : plan["warnings"]) html << "<li>" << HtmlEscape(warning.value("message", "")) << "</li>\n";
     html << "</ul>\n";
   }
 
@@ -149,8 +136,8 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
   auto figure = [&](const fs::path& file, const std::string& caption) {
     if (file.empty() || !fs::exists(file)) return;
     const std::string relative = fs::relative(file, out).string();
-    html << "<figure><a href=\"" << Escape(relative) << "\"><img src=\"" << Escape(relative) << "\"></a><figcaption>"
-         << Escape(caption) << "</figcaption></figure>\n";
+    html << "<figure><a href=\"" << HtmlEscape(relative) << "\"><img src=\"" << HtmlEscape(relative) << "\"></a><figcaption>"
+         << HtmlEscape(caption) << "</figcaption></figure>\n";
   };
   figure(out / "render" / "overview.jpg", "overview: proxy, path and camera frusta");
   figure(out / "render" / "contact_sheet.jpg", "every planned photo (rendered)");
@@ -160,7 +147,7 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
   html << "</div>\n";
 
   if (fs::exists(out / "comparison" / "comparison.md")) {
-    html << "<h2>Comparison with baselines</h2>\n<pre>" << Escape(ReadFile(out / "comparison" / "comparison.md"))
+    html << "<h2>Comparison with baselines</h2>\n<pre>" << HtmlEscape(ReadFile(out / "comparison" / "comparison.md"))
          << "</pre>\n<p><a href=\"comparison/comparison.html\">comparison.html</a></p>\n";
   }
 
@@ -168,9 +155,9 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
   auto link = [&](const fs::path& file, const std::string& what) {
     const std::string relative = fs::relative(file, out).string();
     if (fs::exists(file)) {
-      html << "<li><a href=\"" << Escape(relative) << "\">" << Escape(relative) << "</a>: " << Escape(what) << "</li>\n";
+      html << "<li><a href=\"" << HtmlEscape(relative) << "\">" << HtmlEscape(relative) << "</a>: " << HtmlEscape(what) << "</li>\n";
     } else {
-      html << "<li class=\"missing\">" << Escape(relative) << ": " << Escape(what) << " (not produced)</li>\n";
+      html << "<li class=\"missing\">" << HtmlEscape(relative) << ": " << HtmlEscape(what) << " (not produced)</li>\n";
     }
   };
   link(out / "plan" / "plan.json", "the plan (strips, viewpoints, path, statistics)");
@@ -192,7 +179,7 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
   html << "<h2>Stages</h2>\n<table><tr><th>stage</th><th>status</th><th>seconds</th></tr>\n";
   for (const StageResult& stage : summary.stages) {
     const std::string status = stage.ran ? "ran" : stage.skipped ? "skipped (inputs unchanged)" : stage.note;
-    html << "<tr><td>" << Escape(stage.name) << "</td><td>" << Escape(status) << "</td><td>"
+    html << "<tr><td>" << HtmlEscape(stage.name) << "</td><td>" << HtmlEscape(status) << "</td><td>"
          << (stage.ran ? Number(stage.seconds, "%.1f") : "-") << "</td></tr>\n";
   }
   html << "</table>\n</body></html>\n";

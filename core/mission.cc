@@ -347,7 +347,7 @@ EvaluationSpec ReadEvaluation(const JsonReader& evaluation) {
 Mission ParseMission(const json& document, const fs::path& file) {
   const std::string name = file.string();
   const JsonReader root(document, name);
-  root.ExpectOnlyKeys({"proxy", "camera", "requirements", "objects", "flight", "evaluation", "render",
+  root.ExpectOnlyKeys({"proxy", "camera", "requirements", "objects", "flight", "evaluation", "run",
                        "ortho", "name", "description", "version"});
   Mission mission;
   mission.file = fs::absolute(file).lexically_normal();
@@ -363,7 +363,7 @@ Mission ParseMission(const json& document, const fs::path& file) {
   }
   if (root.Has("flight")) mission.flight = ReadFlight(root.Child("flight"));
   if (root.Has("evaluation")) mission.evaluation = ReadEvaluation(root.Child("evaluation"));
-  if (root.Has("render")) mission.render = document["render"];
+  if (root.Has("run")) mission.run = document["run"];
   if (root.Has("ortho")) mission.ortho = document["ortho"];
   return mission;
 }

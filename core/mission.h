@@ -141,9 +141,9 @@ struct Mission {
   std::vector<PhotographicObjectSpec> objects;
   FlightSpec flight;
   EvaluationSpec evaluation;
-  // Sections later stages own (render, ortho, ...), validated by them; null when absent.
-  nlohmann::json render;
-  nlohmann::json ortho;
+  // Sections later stages own, validated by them; null when absent.
+  nlohmann::json ortho;  // `nook ortho` options (docs/ortho.md)
+  nlohmann::json run;    // `nook run` options: preview size, backend, ortho views (README)
   nlohmann::json raw;  // the file as parsed, for plan.json
 
   // Stand-off distance d = f_px * GSD (paper Eq. 2).

@@ -1,3 +1,4 @@
+#include "core/html.h"
 #include "evaluation/compare.h"
 
 #include <cmath>
@@ -72,18 +73,6 @@ std::string Cell(const ordered_json& value, const char* format) {
   char buffer[64];
   std::snprintf(buffer, sizeof buffer, format, value.get<double>());
   return buffer;
-}
-
-std::string Escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
 }
 
 }  // namespace
@@ -189,11 +178,11 @@ std::string CompareHtml(const std::vector<CompareEntry>& entries) {
       "body{font-family:sans-serif;margin:2em}table{border-collapse:collapse}td,th{border:1px solid #ccc;"
       "padding:4px 8px;text-align:right}td:first-child,th:first-child,td:nth-child(2){text-align:left}"
       "th{background:#eee}</style></head><body><h1>Plan comparison</h1><table><tr><th>plan</th><th>generator</th>";
-  for (const Column& c : columns) out += "<th>" + Escape(c.title) + "</th>";
+  for (const Column& c : columns) out += "<th>" + HtmlEscape(c.title) + "</th>";
   out += "</tr>\n";
   for (const CompareEntry& e : entries) {
     const ordered_json generator = At(e.plan, {"generator"});
-    out += "<tr><td>" + Escape(e.label) + "</td><td>" + Escape(generator.is_string() ? generator.get<std::string>() : "-") + "</td>";
+    out += "<tr><td>" + HtmlEscape(e.label) + "</td><td>" + HtmlEscape(generator.is_string() ? generator.get<std::string>() : "-") + "</td>";
     for (const Column& c : columns) out += "<td>" + Cell(c.value(e), c.format) + "</td>";
     out += "</tr>\n";
   }

@@ -1,6 +1,6 @@
 // Side-by-side comparison of plans and evaluations (`nook compare`): photos, path length, climb,
 // flight time and energy from plan.json's stats (or computed from its path), and coverage and GSD
-// from coverage.json (README_EVALUATION.md "Comparison").
+// from coverage.json (docs/evaluation.md "Comparison").
 #pragma once
 
 #include <filesystem>

@@ -1,5 +1,5 @@
 // Evaluation of a plan against its proxy: the library call behind `nook evaluate`
-// (README_EVALUATION.md). Works on any plan.json (nook's, a baseline, a hand-edited one): only the
+// (docs/evaluation.md). Works on any plan.json (nook's, a baseline, a hand-edited one): only the
 // viewpoints, the camera, the requirements and, when present, the mission's objects are used.
 //
 // Scale: views are streamed (memory holds one view's rays plus the observations, which grow with
@@ -81,7 +81,7 @@ Evaluation EvaluateObservations(const Plan& plan, const Mesh& mesh, const Surfac
 Evaluation EvaluatePlan(const Plan& plan, const Mesh& mesh, const std::vector<PhotographicObjectSpec>& objects,
                         const EvaluateOptions& options);
 
-// coverage.json (README_EVALUATION.md documents every key; deterministic: no timings).
+// coverage.json (docs/evaluation.md documents every key; deterministic: no timings).
 nlohmann::ordered_json CoverageJson(const Plan& plan, const Mesh& mesh, const Evaluation& evaluation);
 
 // Writes coverage.json, triangles.csv, coverage.ply and report.html into `dir`, each atomically.

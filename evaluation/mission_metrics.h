@@ -1,6 +1,6 @@
 // Mission-level aggregates of the per-triangle metrics over the target surface: area-weighted
 // coverage, GSD and view-count percentiles and histograms, uncovered area by object, body face and
-// mesh group with the reason (README_EVALUATION.md "Mission metrics").
+// mesh group with the reason (docs/evaluation.md "Mission metrics").
 #pragma once
 
 #include <array>

@@ -1,3 +1,4 @@
+#include "core/html.h"
 #include "evaluation/report_html.h"
 
 #include <algorithm>
@@ -9,18 +10,6 @@
 
 namespace nook::evaluation {
 namespace {
-
-std::string Escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else if (c == '"') out += "&quot;";
-    else out += c;
-  }
-  return out;
-}
 
 std::string Num(double v, const char* format = "%.3g") {
   char buffer[64];
@@ -40,7 +29,7 @@ std::string BarChart(const std::string& title, const std::vector<std::pair<std::
   if (max_value <= 0) max_value = 1;
   std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(width) + "\" height=\"" +
                     std::to_string(height) + "\" font-size=\"10\"><text x=\"" + std::to_string(left) +
-                    "\" y=\"14\" font-size=\"12\" font-weight=\"bold\">" + Escape(title) + "</text>";
+                    "\" y=\"14\" font-size=\"12\" font-weight=\"bold\">" + HtmlEscape(title) + "</text>";
   const double slot = static_cast<double>(width - left - 10) / std::max<size_t>(1, bars.size());
   const double plot = height - bottom - top;
   for (size_t i = 0; i < bars.size(); ++i) {
@@ -49,16 +38,16 @@ std::string BarChart(const std::string& title, const std::vector<std::pair<std::
     const std::string color = i < colors.size() ? colors[i] : "#4a7bd0";
     svg += "<rect x=\"" + Num(x + 1, "%.1f") + "\" y=\"" + Num(top + plot - h, "%.1f") + "\" width=\"" +
            Num(std::max(1.0, slot - 2), "%.1f") + "\" height=\"" + Num(h, "%.1f") + "\" fill=\"" + color +
-           "\"><title>" + Escape(bars[i].first) + ": " + Num(bars[i].second, "%.4g") + " " + unit + "</title></rect>";
+           "\"><title>" + HtmlEscape(bars[i].first) + ": " + Num(bars[i].second, "%.4g") + " " + unit + "</title></rect>";
     if (bars.size() <= 24 || i % 3 == 0) {
       svg += "<text x=\"" + Num(x + slot / 2, "%.1f") + "\" y=\"" + std::to_string(height - bottom + 12) +
-             "\" text-anchor=\"middle\">" + Escape(bars[i].first) + "</text>";
+             "\" text-anchor=\"middle\">" + HtmlEscape(bars[i].first) + "</text>";
     }
   }
   svg += "<line x1=\"" + std::to_string(left) + "\" y1=\"" + Num(top + plot, "%.1f") + "\" x2=\"" + std::to_string(width - 10) +
          "\" y2=\"" + Num(top + plot, "%.1f") + "\" stroke=\"#333\"/>";
   svg += "<text x=\"4\" y=\"" + std::to_string(top + 8) + "\">" + Num(max_value, "%.4g") + "</text><text x=\"4\" y=\"" +
-         std::to_string(top + 20) + "\">" + Escape(unit) + "</text></svg>";
+         std::to_string(top + 20) + "\">" + HtmlEscape(unit) + "</text></svg>";
   return svg;
 }
 
@@ -69,7 +58,7 @@ std::string Hex(const Rgb& c) {
 }
 
 std::string SummaryRow(const std::string& name, const std::string& value) {
-  return "<tr><th>" + Escape(name) + "</th><td>" + Escape(value) + "</td></tr>";
+  return "<tr><th>" + HtmlEscape(name) + "</th><td>" + HtmlEscape(value) + "</td></tr>";
 }
 
 std::string SummaryCells(const CoverageSummary& s) {
@@ -83,7 +72,7 @@ std::string SummaryCells(const CoverageSummary& s) {
   }
   return "<td>" + Num(s.target_area_m2, "%.2f") + "</td><td>" + Pct(s.Fraction()) + "</td><td>" + Mm(s.gsd_m.p50) +
          "</td><td>" + Mm(s.gsd_m.p95) + "</td><td>" + Num(s.views.p50, "%.0f") + "</td><td>" +
-         Num(s.target_area_m2 - s.covered_area_m2, "%.2f") + "</td><td>" + Escape(main_reason) + "</td>";
+         Num(s.target_area_m2 - s.covered_area_m2, "%.2f") + "</td><td>" + HtmlEscape(main_reason) + "</td>";
 }
 
 const char* kSummaryHeader =
@@ -103,8 +92,8 @@ std::string ReportHtml(const Plan& plan, const Mesh& mesh, const Evaluation& e, 
       "td:first-child,th:first-child{text-align:left}.pics{display:flex;flex-wrap:wrap;gap:12px}"
       "figure{margin:0}figcaption{font-size:12px;color:#444}.warn{color:#a40}.legend span{display:inline-block;"
       "width:12px;height:12px;margin:0 4px 0 12px;vertical-align:middle}</style></head><body>\n";
-  html += "<h1>Coverage report</h1><p>Plan by <b>" + Escape(plan.generator) + "</b>, mission " +
-          Escape(plan.mission_file.string()) + ", proxy " + Escape(plan.proxy.path.filename().string()) + ".</p>\n";
+  html += "<h1>Coverage report</h1><p>Plan by <b>" + HtmlEscape(plan.generator) + "</b>, mission " +
+          HtmlEscape(plan.mission_file.string()) + ", proxy " + HtmlEscape(plan.proxy.path.filename().string()) + ".</p>\n";
 
   const nlohmann::ordered_json& p = coverage["plan"];
   auto plan_value = [&](const char* key, const char* format, double scale = 1) {
@@ -133,7 +122,7 @@ std::string ReportHtml(const Plan& plan, const Mesh& mesh, const Evaluation& e, 
   for (const PlanWarning& w : plan.warnings) warnings.push_back("plan: " + w.message);
   if (!warnings.empty()) {
     html += "<h2>Warnings</h2><ul>";
-    for (const std::string& w : warnings) html += "<li class=\"warn\">" + Escape(w) + "</li>";
+    for (const std::string& w : warnings) html += "<li class=\"warn\">" + HtmlEscape(w) + "</li>";
     html += "</ul>\n";
   }
 
@@ -182,7 +171,7 @@ std::string ReportHtml(const Plan& plan, const Mesh& mesh, const Evaluation& e, 
           html += "<circle cx=\"" + Num(q.x(), "%.1f") + "\" cy=\"" + Num(q.y(), "%.1f") + "\" r=\"1.6\" fill=\"#222\"/>";
         }
       }
-      html += "</svg><figcaption>" + Escape(std::string(name) + ", " + d.name) +
+      html += "</svg><figcaption>" + HtmlEscape(std::string(name) + ", " + d.name) +
               (d.overlay ? " (dots: viewpoints, line: path)" : "") + "</figcaption></figure>";
     }
     html += "</div>\n";
@@ -221,16 +210,16 @@ std::string ReportHtml(const Plan& plan, const Mesh& mesh, const Evaluation& e, 
   html += "<h2>Objects</h2><table><tr><th>object</th><th>type</th>" + std::string(kSummaryHeader) + "<th>rule</th></tr>";
   for (size_t i = 0; i < e.target.objects.size(); ++i) {
     const ObjectTarget& object = e.target.objects[i];
-    html += "<tr><td>" + Escape(object.name) + "</td><td>" + Escape(object.type) + "</td>" + SummaryCells(e.mission.objects[i]) +
-            "<td style=\"text-align:left\">" + Escape(object.rule) + "</td></tr>";
+    html += "<tr><td>" + HtmlEscape(object.name) + "</td><td>" + HtmlEscape(object.type) + "</td>" + SummaryCells(e.mission.objects[i]) +
+            "<td style=\"text-align:left\">" + HtmlEscape(object.rule) + "</td></tr>";
     for (const auto& [face, summary] : e.mission.object_faces[i]) {
       html += "<tr><td>&nbsp;&nbsp;face " + (face == -2 ? std::string("top") : std::to_string(face)) + "</td><td></td>" +
               SummaryCells(summary) + "<td></td></tr>";
     }
   }
   html += "</table>\n<h2>Mesh groups</h2><table><tr><th>group</th>" + std::string(kSummaryHeader) + "</tr>";
-  for (const auto& [group, summary] : e.mission.groups) html += "<tr><td>" + Escape(group) + "</td>" + SummaryCells(summary) + "</tr>";
-  html += "</table>\n<p>Definitions: README_EVALUATION.md. Reasons: not_seen (no view sees it), too_oblique (only views "
+  for (const auto& [group, summary] : e.mission.groups) html += "<tr><td>" + HtmlEscape(group) + "</td>" + SummaryCells(summary) + "</tr>";
+  html += "</table>\n<p>Definitions: docs/evaluation.md. Reasons: not_seen (no view sees it), too_oblique (only views "
           "beyond the incidence limit), gsd_too_coarse, single_view, too_few_views, low_parallax.</p></body></html>\n";
   return html;
 }

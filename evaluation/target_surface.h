@@ -1,5 +1,5 @@
 // The target surface: which triangles a mission is meant to photograph, per object and in all
-// (README_EVALUATION.md "Target surface"). Coverage is measured over these triangles only.
+// (docs/evaluation.md "Target surface"). Coverage is measured over these triangles only.
 #pragma once
 
 #include <Eigen/Core>

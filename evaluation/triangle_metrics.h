@@ -1,4 +1,4 @@
-// Per-triangle metrics from the observations of all views (README_EVALUATION.md "Per triangle"):
+// Per-triangle metrics from the observations of all views (docs/evaluation.md "Per triangle"):
 // view count, best and median effective GSD, min incidence, max parallax, Smith-2018
 // reconstructability, and whether the triangle is covered (and if not, why).
 #pragma once

@@ -1,5 +1,5 @@
 // Which views see which triangles, and at what effective GSD: the per-(sample, view) tests of the
-// evaluation, streamed one view at a time (README_EVALUATION.md "Visibility").
+// evaluation, streamed one view at a time (docs/evaluation.md "Visibility").
 //
 // A sample (surface_samples.h) is seen by a view when all of these hold:
 //   in range     min_range_m <= |C - X| <= max_range_m (C: camera centre, X: the sample);

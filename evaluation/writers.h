@@ -1,5 +1,5 @@
 // Per-triangle outputs of an evaluation: triangles.csv and coverage.ply, plus the colour maps the
-// PLY and the report share (README_EVALUATION.md "Outputs").
+// PLY and the report share (docs/evaluation.md "Outputs").
 #pragma once
 
 #include <array>
@@ -21,7 +21,7 @@ Rgb ViewsColor(const TriangleMetrics& m);
 // Covered green, uncovered target red, not in the target light grey.
 Rgb CoveredColor(const TriangleMetrics& m, bool in_target);
 
-// One row per triangle; header names every column (README_EVALUATION.md lists them).
+// One row per triangle; header names every column (docs/evaluation.md lists them).
 std::string TrianglesCsv(const Mesh& mesh, const Evaluation& evaluation);
 
 // Binary little-endian PLY: float vertices relative to the mesh origin (in a comment), per-face

@@ -1,5 +1,5 @@
 // Ortho products of the proxy (paper 4.3): DOM GeoTIFF and facade elevations, rendered in tiles,
-// dodged, written block by block with GDAL. ortho/README_ORTHO.md documents options and outputs.
+// dodged, written block by block with GDAL. ortho/docs/ortho.md documents options and outputs.
 //
 // Pipeline per image: render tiles of at most tile_px (and the GL limit) -> RGBA tiles (alpha 0
 // where no surface) -> [raw tiled GeoTIFF + luminance statistics, when dodging or balancing needs
@@ -46,7 +46,7 @@ struct OrthoOptions {
   void Validate() const;
 };
 
-// Options from the mission: the `ortho` section (keys in README_ORTHO.md, validated with JSON
+// Options from the mission: the `ortho` section (keys in docs/ortho.md, validated with JSON
 // paths like "ortho.dodge.contrast") over the defaults; gsd_m defaults to requirements.gsd_m.
 OrthoOptions ReadOrthoOptions(const Mission& mission);
 

@@ -1,5 +1,5 @@
 // Flight-controller and GIS exports of plan.path (field lists: reference/formats.md,
-// "Flight-controller mission formats"; README_PATH.md documents every file).
+// "Flight-controller mission formats"; docs/flight_path.md documents every file).
 //
 // Always: waypoints.csv (local proxy-frame coordinates; WGS84 columns filled when the proxy has a
 // CRS). With proxy.crs: path.geojson, path.kml (preview: one line per sortie, one point per

@@ -65,7 +65,7 @@ struct PathSummary {
 // it by stand-off + clearance + 5 m (then west, north, east), with a clear column to the safe height.
 Eigen::Vector3d DefaultTakeoff(const Mission& mission, const RayCaster& caster);
 
-// Fills plan->path, plan->stats (see README_PATH.md) and appends plan->warnings. Strips are
+// Fills plan->path, plan->stats (see docs/flight_path.md) and appends plan->warnings. Strips are
 // repaired in place. Throws nook::InputError for invalid options.
 PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Plan* plan,
                             const PathOptions& options = {});

@@ -142,9 +142,14 @@ TEST(FlightPath, SortiesSplitAtStripBoundariesForBatteryAndWaypointLimit) {
 // The bundled assets (nook asset NAME --out assets/NAME): planned, flown, and checked independently.
 TEST(FlightPath, BundledAssetsKeepTheClearance) {
   int checked = 0;
-  for (const char* name : {"tower", "city_wall", "courtyard", "ingolstadt_house"}) {
-    const auto file = testing::AssetsDir() / name / "mission.json";
+  // The bundled proxies, and a real Ingolstadt house (tests/missions/, data from ../shared/data).
+  const auto missions = testing::AssetsDir().parent_path() / "tests" / "missions";
+  for (const std::string name : {"tower", "city_wall", "courtyard", "ingolstadt_4018115"}) {
+    const auto file = std::filesystem::exists(testing::AssetsDir() / name / "mission.json")
+                          ? testing::AssetsDir() / name / "mission.json"
+                          : missions / (name + ".json");
     if (!std::filesystem::exists(file)) continue;
+    if (name == "ingolstadt_4018115" && testing::SharedDataDir().empty()) continue;
     const Mission mission = LoadMission(file);
     const Mesh mesh = LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
     const RayCaster caster(mesh);
