@@ -115,11 +115,12 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
   };
   row("photos", Number(At(plan, "stats.viewpoints"), "%.0f"));
   row("strips", Number(At(plan, "stats.strips"), "%.0f"));
-  row("path length (m)", Number(At(plan, "stats.path_length_m"), "%.1f"));
+  row("path length (m)", Number(At(plan, "stats.length_m"), "%.1f"));
   row("climb (m)", Number(At(plan, "stats.climb_m"), "%.1f"));
-  row("flight time (min)", Number(At(plan, "stats.flight_time_s"), "%.1f", 1.0 / 60));
+  row("flight time (min)", Number(At(plan, "stats.time_s"), "%.1f", 1.0 / 60));
   row("energy (Wh)", Number(At(plan, "stats.energy_wh"), "%.1f"));
-  row("sorties", Number(At(plan, "stats.sorties"), "%.0f"));
+  const json sorties = At(plan, "stats.sorties");
+  row("sorties", sorties.is_array() ? std::to_string(sorties.size()) : "-");
   row("coverage at target GSD", Number(At(coverage, "coverage.fraction"), "%.1f %%", 100));
   row("target area (m²)", Number(At(coverage, "coverage.target_area_m2"), "%.1f"));
   row("GSD p50 (mm)", Number(At(coverage, "gsd_m.p50"), "%.2f", 1000));
