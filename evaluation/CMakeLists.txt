@@ -9,16 +9,4 @@ if(NOOK_EVALUATION_SOURCES)
     target_link_libraries(nook_evaluation PRIVATE ZLIB::ZLIB)
     target_compile_definitions(nook_evaluation PRIVATE NOOK_EVALUATION_HAVE_ZLIB=1)
   endif()
-  # bench/CMakeLists.txt links benchmarks to nook::core only; bench_evaluation needs this module.
-  # Deferred to the end of the top-level directory, where bench/ has created the target.
-  # (The lead may replace this with `target_link_libraries(bench_evaluation PRIVATE nook::evaluation)`
-  # in bench/CMakeLists.txt.)
-  if(NOOK_BUILD_BENCHMARKS)
-    cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL nook_link_evaluation_bench)
-    function(nook_link_evaluation_bench)
-      if(TARGET bench_evaluation)
-        target_link_libraries(bench_evaluation PRIVATE nook::evaluation)
-      endif()
-    endfunction()
-  endif()
 endif()
