@@ -96,7 +96,7 @@ TEST_P(RealModelRunTest, EveryDeliverableExistsAndParses) {
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RealModelRunTest,
-                         ::testing::Values("ingolstadt_4018115", "rotterdam_two_buildings", "delfshaven_block"));
+                         ::testing::Values("old_town_house_lod3", "textured_buildings", "harbour_block_lod2"));
 
 }  // namespace
 }  // namespace nook

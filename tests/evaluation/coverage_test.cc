@@ -17,13 +17,9 @@ namespace {
 using testing::MakeFacade;
 using testing::MakeFacadePlan;
 using testing::Range;
+using testing::QuietOptions;
 using testing::SmallCamera;
 
-EvaluateOptions QuietOptions() {
-  EvaluateOptions options;
-  options.show_progress = false;
-  return options;
-}
 
 Plan FacadePlan() { return MakeFacadePlan(SmallCamera(), 10, {4, 8, 12, 16}, Range(5, 35, 3), 0.1); }
 

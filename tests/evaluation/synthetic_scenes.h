@@ -8,6 +8,7 @@
 #include "core/camera.h"
 #include "core/mesh.h"
 #include "core/plan.h"
+#include "evaluation/evaluate.h"
 
 namespace nook::testing {
 
@@ -88,6 +89,14 @@ inline std::vector<double> Range(double from, double to, double step) {
   std::vector<double> values;
   for (double v = from; v <= to + 1e-9; v += step) values.push_back(v);
   return values;
+}
+
+// Evaluation options without the progress line (tests run without a terminal anyway, but some
+// runners attach one).
+inline evaluation::EvaluateOptions QuietOptions() {
+  evaluation::EvaluateOptions options;
+  options.show_progress = false;
+  return options;
 }
 
 }  // namespace nook::testing

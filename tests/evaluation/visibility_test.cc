@@ -14,13 +14,9 @@ namespace {
 using testing::MakeFacade;
 using testing::MakeFacadePlan;
 using testing::Range;
+using testing::QuietOptions;
 using testing::SmallCamera;
 
-EvaluateOptions QuietOptions() {
-  EvaluateOptions options;
-  options.show_progress = false;
-  return options;
-}
 
 TEST(SurfaceSamples, StratifiedCentroidsCoverTheTriangleEvenly) {
   for (int k = 1; k <= 6; ++k) {

@@ -144,12 +144,12 @@ TEST(FlightPath, BundledAssetsKeepTheClearance) {
   int checked = 0;
   // The bundled proxies, and a real Ingolstadt house (tests/missions/, data from ../shared/data).
   const auto missions = testing::AssetsDir().parent_path() / "tests" / "missions";
-  for (const std::string name : {"tower", "city_wall", "courtyard", "ingolstadt_4018115"}) {
+  for (const std::string name : {"tower", "city_wall", "courtyard", "old_town_house_lod3"}) {
     const auto file = std::filesystem::exists(testing::AssetsDir() / name / "mission.json")
                           ? testing::AssetsDir() / name / "mission.json"
                           : missions / (name + ".json");
     if (!std::filesystem::exists(file)) continue;
-    if (name == "ingolstadt_4018115" && testing::SharedDataDir().empty()) continue;
+    if (name == "old_town_house_lod3" && testing::SharedDataDir().empty()) continue;
     const Mission mission = LoadMission(file);
     const Mesh mesh = LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
     const RayCaster caster(mesh);
