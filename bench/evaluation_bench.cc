@@ -1,30 +1,44 @@
-// End-to-end throughput of the evaluation (nook::evaluation) on a 1M-triangle tower seen by 500
-// views, against a bare rtcOccluded16 loop over the same occlusion rays in the same run (goal:
-// evaluation rays/s >= 0.7 of the bare loop's), and the peak memory (getrusage).
+// End-to-end throughput of the evaluation (nook::evaluation) on two scenes: the bundled tower mission
+// (assets/tower, 3,708 triangles, seen by rings of views at its stand-off distance) and a fluted
+// 1M-triangle tower seen by 500 views. For each, the evaluation's occlusion rays/s is printed next
+// to a bare rtcOccluded16 loop over exactly the same rays in the same run (goal: evaluation >= 0.7
+// of the bare loop), and the peak memory (getrusage).
 //
 // The evaluation's time includes everything per view: frustum culling of triangle clusters,
-// sample placement, projection with the GSD Jacobian, building the double-precision rays, the
-// traversal (RayCaster::OccludedBatch) and the per-triangle aggregation. The bare loop traces the
-// same rays, already in float relative to the mesh origin, with the same packets and TBB chunks.
+// sample placement, projection with the GSD Jacobian, forming the rays, the traversal
+// (RayCaster::OccludedBatch on float rays relative to the mesh origin) and the per-triangle
+// aggregation into the observation log. The bare loop gets the rays as the evaluation traced them
+// (captured by VisibilityOptions::ray_observer, in float, structure of arrays) and traces them as a
+// tuned caller would: full 16-wide packets across the evaluation's batch boundaries, per-packet
+// constants written once, TBB tasks of 4096 rays, FTZ/DAZ, each of Embree's default and coherent
+// traversal modes tried and the faster one taken as the baseline.
+//
+// Usage: bench_evaluation [RINGS [ASSETS_DIR]]   (RINGS of 25 views of the 1M tower, default 20;
+//        bench_evaluation RINGS profile          only the 1M tower's per-view loop, for perf)
 #include <embree3/rtcore.h>
+#include <pmmintrin.h>
 #include <sys/resource.h>
 #include <tbb/parallel_for.h>
 #include <xmmintrin.h>
-#include <pmmintrin.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <algorithm>
+#include <filesystem>
 #include <mutex>
-#include <string>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "core/camera.h"
 #include "core/mesh.h"
+#include "core/mesh_io.h"
+#include "core/mission.h"
 #include "core/plan.h"
+#include "core/pose.h"
 #include "core/ray_caster.h"
 #include "evaluation/evaluate.h"
 
@@ -33,8 +47,9 @@ namespace {
 constexpr int kAround = 1000, kUp = 500;  // 2 * 1000 * 500 = 1,000,000 triangles
 constexpr double kRadius_m = 10.0, kHeight_m = 60.0;
 constexpr int kRings = 20, kViewsPerRing = 25;  // 500 views
-constexpr int kBareViews = 50;                  // views whose rays the bare loop replays
+constexpr int kBareViews = 50;                  // views of the 1M tower whose rays the bare loop replays
 constexpr size_t kChunkRays = 4096;
+constexpr int kRepetitions = 3;                 // best of, for both sides of the ratio
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -52,6 +67,18 @@ double PeakMemoryMiB() {
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss / 1024.0;  // ru_maxrss is in KiB on Linux
 }
+
+struct Timing {
+  double wall_s = 1e30, cpu_s = 1e30;
+  template <typename F>
+  void Measure(F&& body) {
+    const auto start = std::chrono::steady_clock::now();
+    const double cpu_start = CpuSeconds();
+    body();
+    wall_s = std::min(wall_s, Seconds(start));
+    cpu_s = std::min(cpu_s, CpuSeconds() - cpu_start);
+  }
+};
 
 // A fluted cylindrical tower, counter-clockwise seen from outside, at UTM-like coordinates.
 nook::Mesh MakeTower() {
@@ -106,8 +133,77 @@ nook::Plan MakeRingPlan(const nook::Mesh& mesh, const nook::Camera& camera, doub
   return plan;
 }
 
-// The bare loop: rays already in Embree's frame, 16-wide packets, TBB chunks of 4096.
-double BareOccludedSeconds(const nook::Mesh& mesh, const std::vector<RTCRay>& rays, size_t* occluded_count, double* cpu_s) {
+// The bundled tower's mission with an orbit baseline (the planner is not linked here): 7 rings of
+// 24 views at the stand-off distance from the storey walls, each aimed at the axis a little below
+// its own height, the lowest rings around the terrace, the top one looking down onto the roof.
+nook::Plan MakeAssetTowerPlan(const nook::Mission& mission) {
+  nook::Plan plan;
+  plan.mission_file = mission.file;
+  plan.mission = mission.raw;
+  plan.proxy = mission.proxy;
+  plan.camera = mission.camera;
+  plan.requirements = mission.requirements;
+  plan.stand_off_m = mission.StandOffDistanceM();
+  plan.generator = "orbit";
+  // (height of the ring, horizontal distance of the wall from the axis)
+  const std::array<std::pair<double, double>, 7> rings = {
+      {{2.0, 20.0}, {8.0, 12.5}, {17.0, 11.0}, {26.0, 9.5}, {34.0, 8.0}, {41.0, 6.5}, {58.0, 4.0}}};
+  for (size_t ring = 0; ring < rings.size(); ++ring) {
+    nook::Strip strip;
+    strip.id = "ring" + std::to_string(ring);
+    const auto [z, wall_m] = rings[ring];
+    for (int v = 0; v < 24; ++v) {
+      const double a = 2 * std::numbers::pi * (v + 0.5 * (ring % 2)) / 24;
+      const Eigen::Vector3d out(std::cos(a), std::sin(a), 0.0);
+      nook::Viewpoint viewpoint;
+      viewpoint.position_m = (wall_m + plan.stand_off_m) * out + Eigen::Vector3d(0, 0, z);
+      viewpoint.target_m = wall_m * out + Eigen::Vector3d(0, 0, std::max(0.0, z - 4.0));
+      if (ring + 1 == rings.size()) viewpoint.position_m = 0.7 * plan.stand_off_m * out + Eigen::Vector3d(0, 0, z);
+      nook::HeadingPitchFromDirection(viewpoint.target_m - viewpoint.position_m, &viewpoint.heading_deg,
+                                      &viewpoint.pitch_deg);
+      viewpoint.distance_m = (viewpoint.target_m - viewpoint.position_m).norm();
+      strip.viewpoints.push_back(viewpoint);
+    }
+    plan.strips.push_back(strip);
+  }
+  return plan;
+}
+
+// Occlusion rays as the evaluation traced them: local float frame, structure of arrays.
+struct CapturedRays {
+  std::array<std::vector<float>, 7> arrays;  // origin x y z, direction x y z, t_far
+  size_t size() const { return arrays[6].size(); }
+  void Append(const nook::LocalRayBatch& batch) {
+    const std::span<const float> sources[7] = {batch.origin_x,    batch.origin_y,    batch.origin_z, batch.direction_x,
+                                               batch.direction_y, batch.direction_z, batch.t_far};
+    for (int k = 0; k < 7; ++k) arrays[k].insert(arrays[k].end(), sources[k].begin(), sources[k].end());
+  }
+};
+
+// Rays of the views of `plan`, captured in one extra run (each batch kept contiguous, so the
+// coherence of the evaluation's batches is kept).
+CapturedRays CaptureRays(const nook::Plan& plan, const nook::RayCaster& caster,
+                         const nook::evaluation::SurfaceModel& model, nook::evaluation::EvaluateOptions options) {
+  CapturedRays rays;
+  std::mutex mutex;
+  options.visibility.ray_observer = [&](const nook::LocalRayBatch& batch) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    rays.Append(batch);
+  };
+  nook::evaluation::ObserveViews(plan, caster, model, options);
+  return rays;
+}
+
+struct BareResult {
+  Timing timing;
+  size_t occluded = 0;
+  const char* mode = "";
+};
+
+// The bare loop: the mesh in its own Embree scene (same float vertices), the captured rays in
+// full 16-wide packets, TBB tasks of 4096 rays. Tries Embree's default and coherent traversal and
+// returns the faster (by CPU time).
+BareResult BareOccluded(const nook::Mesh& mesh, const CapturedRays& rays) {
   RTCDevice device = rtcNewDevice(nullptr);
   RTCScene scene = rtcNewScene(device);
   RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
@@ -123,125 +219,140 @@ double BareOccludedSeconds(const nook::Mesh& mesh, const std::vector<RTCRay>& ra
   rtcAttachGeometry(scene, geometry);
   rtcReleaseGeometry(geometry);
   rtcCommitScene(scene);
-  std::vector<uint8_t> occluded(rays.size());
-  double best = 1e30;
-  *cpu_s = 1e30;
-  for (int repetition = 0; repetition < 3; ++repetition) {
-    const auto start = std::chrono::steady_clock::now();
-    const double cpu_start = CpuSeconds();
-    const size_t chunks = (rays.size() + kChunkRays - 1) / kChunkRays;
-    tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
-      _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-      _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-      RTCIntersectContext context;
-      rtcInitIntersectContext(&context);
-      const size_t end = std::min(rays.size(), (chunk + 1) * kChunkRays);
-      for (size_t begin = chunk * kChunkRays; begin < end; begin += 16) {
-        alignas(64) RTCRay16 packet;
-        alignas(64) int valid[16];
-        for (int i = 0; i < 16; ++i) {
-          const bool active = begin + i < end;
-          const RTCRay& r = rays[active ? begin + i : begin];
-          valid[i] = active ? -1 : 0;
-          packet.org_x[i] = r.org_x; packet.org_y[i] = r.org_y; packet.org_z[i] = r.org_z;
-          packet.dir_x[i] = r.dir_x; packet.dir_y[i] = r.dir_y; packet.dir_z[i] = r.dir_z;
-          packet.tnear[i] = r.tnear; packet.tfar[i] = r.tfar;
-          packet.time[i] = 0; packet.mask[i] = 0xFFFFFFFFu; packet.id[i] = 0; packet.flags[i] = 0;
-        }
-        rtcOccluded16(valid, scene, &context, &packet);
-        for (int i = 0; i < 16 && begin + i < end; ++i) occluded[begin + i] = packet.tfar[i] < 0;
-      }
-    });
-    best = std::min(best, Seconds(start));
-    *cpu_s = std::min(*cpu_s, CpuSeconds() - cpu_start);
+  const size_t count = rays.size();
+  std::vector<uint8_t> occluded(count);
+  BareResult best;
+  for (const bool coherent : {false, true}) {
+    Timing timing;
+    for (int repetition = 0; repetition < kRepetitions; ++repetition) {
+      timing.Measure([&] {
+        const size_t chunks = (count + kChunkRays - 1) / kChunkRays;
+        tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
+          const unsigned csr = _mm_getcsr();
+          _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+          _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+          RTCIntersectContext context;
+          rtcInitIntersectContext(&context);
+          if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+          alignas(64) RTCRay16 packet;
+          alignas(64) int valid[16];
+          for (int i = 0; i < 16; ++i) {
+            packet.tnear[i] = 0.0f;
+            packet.time[i] = 0.0f;
+            packet.mask[i] = 0xFFFFFFFFu;
+            packet.id[i] = 0;
+            packet.flags[i] = 0;
+          }
+          float* targets[7] = {packet.org_x, packet.org_y, packet.org_z, packet.dir_x,
+                               packet.dir_y, packet.dir_z, packet.tfar};
+          const size_t end = std::min(count, (chunk + 1) * kChunkRays);
+          for (size_t begin = chunk * kChunkRays; begin < end; begin += 16) {
+            const int active = static_cast<int>(std::min<size_t>(16, end - begin));
+            for (int k = 0; k < 7; ++k) std::copy_n(rays.arrays[k].data() + begin, active, targets[k]);
+            for (int i = 0; i < 16; ++i) valid[i] = i < active ? -1 : 0;
+            rtcOccluded16(valid, scene, &context, &packet);
+            for (int i = 0; i < active; ++i) occluded[begin + i] = packet.tfar[i] < 0;
+          }
+          _mm_setcsr(csr);
+        });
+      });
+    }
+    if (timing.cpu_s < best.timing.cpu_s) {
+      best.timing = timing;
+      best.mode = coherent ? "coherent" : "default";
+    }
   }
-  *occluded_count = 0;
-  for (uint8_t o : occluded) *occluded_count += o;
+  for (uint8_t o : occluded) best.occluded += o;
   rtcReleaseScene(scene);
   rtcReleaseDevice(device);
   return best;
 }
 
-}  // namespace
-
-// Optional argument: the number of rings of 25 views (default 20: 500 views).
-int main(int argc, char** argv) {
-  const int rings = argc > 1 ? std::max(2, std::atoi(argv[1])) : kRings;
-  auto start = std::chrono::steady_clock::now();
-  const nook::Mesh mesh = MakeTower();
-  const nook::Camera camera = nook::CameraPreset("dji_p4rtk");
-  const nook::Plan plan = MakeRingPlan(mesh, camera, 0.003, rings);
-  std::printf("scene: %d triangles, %d views (P4 RTK, GSD 3 mm, stand-off %.2f m), built in %.2f s\n",
-              mesh.NumTriangles(), plan.NumViewpoints(), plan.stand_off_m, Seconds(start));
-
-  nook::evaluation::EvaluateOptions options;
+// Evaluates `plan` once in full (views and metrics), then the ratio on the views of `ratio_plan`
+// (the same views or a prefix): the evaluation of those views (best of kRepetitions) against the
+// bare loop over their rays.
+void RunScene(const char* name, const nook::Plan& plan, const nook::Plan& ratio_plan, const nook::Mesh& mesh,
+              const std::vector<nook::PhotographicObjectSpec>& objects, nook::evaluation::EvaluateOptions options) {
   options.show_progress = false;
   const nook::evaluation::EvaluateOptions resolved = nook::evaluation::ResolveOptions(plan, options);
-  start = std::chrono::steady_clock::now();
+  auto start = std::chrono::steady_clock::now();
   const nook::evaluation::SurfaceModel model = nook::evaluation::BuildSurfaceModel(mesh, resolved.spec.samples_per_m2);
   const nook::RayCaster caster(mesh);
   const double setup_s = Seconds(start);
-  if (argc > 2 && std::string(argv[2]) == "profile") {  // only the per-view loop, for perf
-    for (int repetition = 0; repetition < 5; ++repetition) nook::evaluation::ObserveViews(plan, caster, model, resolved);
-    return 0;
-  }
   start = std::chrono::steady_clock::now();
   const nook::evaluation::ObservationLog log = nook::evaluation::ObserveViews(plan, caster, model, resolved);
   const double trace_s = Seconds(start);
   start = std::chrono::steady_clock::now();
   const nook::evaluation::Evaluation evaluation =
-      nook::evaluation::EvaluateObservations(plan, mesh, model, log, {}, resolved);
+      nook::evaluation::EvaluateObservations(plan, mesh, model, log, objects, resolved);
   const double metrics_s = Seconds(start);
-  const double eval_rays_per_s = log.rays / trace_s;
-  std::printf("evaluation: setup (samples, clusters, BVH) %.2f s, views %.2f s, metrics %.2f s\n", setup_s, trace_s, metrics_s);
-  std::printf("evaluation: %lld rays, %zu observations, %.2f Mrays/s end to end; coverage %.4f, GSD p50 %.3f mm\n",
-              static_cast<long long>(log.rays), log.observations.size(), eval_rays_per_s / 1e6,
+  std::printf("%s: %d triangles, %d views; setup (samples, clusters, BVH) %.2f s, views %.2f s, metrics %.2f s\n", name,
+              mesh.NumTriangles(), plan.NumViewpoints(), setup_s, trace_s, metrics_s);
+  std::printf("%s: %lld rays, %zu observations, %.2f Mrays/s end to end; coverage %.4f, GSD p50 %.3f mm\n", name,
+              static_cast<long long>(log.rays), log.observations.size(), log.rays / trace_s / 1e6,
               evaluation.mission.target.Fraction(), 1000 * evaluation.mission.target.gsd_m.p50);
-  std::printf("evaluation: %lld samples projected after cluster culling (%.2f per ray)\n",
+  std::printf("%s: %lld samples projected after cluster culling (%.2f per ray)\n", name,
               static_cast<long long>(log.samples_tested), static_cast<double>(log.samples_tested) / log.rays);
-  std::printf("peak memory after the evaluation: %.1f MiB\n", PeakMemoryMiB());
 
-  // The ratio on the first views: the evaluation of those views (best of 3, no observer) against
-  // the bare loop over their rays, captured through the ray observer in a separate run.
-  nook::Plan first = plan;
-  first.strips.resize(kBareViews / kViewsPerRing);
-  double eval_s = 1e30, eval_cpu_s = 1e30;
-  int64_t first_rays = 0;
-  for (int repetition = 0; repetition < 3; ++repetition) {
-    start = std::chrono::steady_clock::now();
-    const double cpu_start = CpuSeconds();
-    first_rays = nook::evaluation::ObserveViews(first, caster, model, resolved).rays;
-    eval_s = std::min(eval_s, Seconds(start));
-    eval_cpu_s = std::min(eval_cpu_s, CpuSeconds() - cpu_start);
+  Timing eval;
+  int64_t eval_rays = 0;
+  for (int repetition = 0; repetition < kRepetitions; ++repetition) {
+    eval.Measure([&] { eval_rays = nook::evaluation::ObserveViews(ratio_plan, caster, model, resolved).rays; });
   }
-  std::vector<RTCRay> rays;
-  std::mutex mutex;
-  nook::evaluation::EvaluateOptions capture = resolved;
-  capture.visibility.ray_observer = [&](std::span<const nook::Ray> batch) {
-    std::vector<RTCRay> local(batch.size());
-    for (size_t i = 0; i < batch.size(); ++i) {
-      const Eigen::Vector3d o = batch[i].origin_m - mesh.origin_m;
-      RTCRay& r = local[i];
-      r.org_x = static_cast<float>(o.x()); r.org_y = static_cast<float>(o.y()); r.org_z = static_cast<float>(o.z());
-      r.dir_x = static_cast<float>(batch[i].direction.x());
-      r.dir_y = static_cast<float>(batch[i].direction.y());
-      r.dir_z = static_cast<float>(batch[i].direction.z());
-      r.tnear = static_cast<float>(batch[i].t_near);
-      r.tfar = static_cast<float>(batch[i].t_far);
+  const CapturedRays rays = CaptureRays(ratio_plan, caster, model, resolved);
+  const BareResult bare = BareOccluded(mesh, rays);
+  std::printf("%s, %d views: evaluation %lld rays in %.3f s wall / %.3f s CPU: %.2f Mrays/s\n", name,
+              ratio_plan.NumViewpoints(), static_cast<long long>(eval_rays), eval.wall_s, eval.cpu_s,
+              eval_rays / eval.wall_s / 1e6);
+  std::printf("%s, %d views: bare rtcOccluded16 loop (%s traversal) over the same %zu rays (%zu occluded): "
+              "%.3f s wall / %.3f s CPU: %.2f Mrays/s\n",
+              name, ratio_plan.NumViewpoints(), bare.mode, rays.size(), bare.occluded, bare.timing.wall_s,
+              bare.timing.cpu_s, rays.size() / bare.timing.wall_s / 1e6);
+  std::printf("%s: ratio evaluation / bare: %.3f by wall time, %.3f by CPU time (goal >= 0.7)\n", name,
+              bare.timing.wall_s / eval.wall_s, bare.timing.cpu_s / eval.cpu_s);
+  std::printf("%s: peak memory so far %.1f MiB\n", name, PeakMemoryMiB());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const int rings = argc > 1 ? std::max(2, std::atoi(argv[1])) : kRings;
+    const bool profile = argc > 2 && std::string(argv[2]) == "profile";
+    const std::filesystem::path assets =
+        argc > 2 && !profile ? std::filesystem::path(argv[2])
+                             : std::filesystem::path(__FILE__).parent_path().parent_path() / "assets";
+
+    auto start = std::chrono::steady_clock::now();
+    const nook::Mesh mesh = MakeTower();
+    const nook::Camera camera = nook::CameraPreset("dji_p4rtk");
+    const nook::Plan plan = MakeRingPlan(mesh, camera, 0.003, rings);
+    if (profile) {  // only the per-view loop, for perf
+      nook::evaluation::EvaluateOptions options;
+      options.show_progress = false;
+      const nook::evaluation::EvaluateOptions resolved = nook::evaluation::ResolveOptions(plan, options);
+      const nook::evaluation::SurfaceModel model = nook::evaluation::BuildSurfaceModel(mesh, resolved.spec.samples_per_m2);
+      const nook::RayCaster caster(mesh);
+      for (int repetition = 0; repetition < 5; ++repetition) nook::evaluation::ObserveViews(plan, caster, model, resolved);
+      return 0;
     }
-    const std::lock_guard<std::mutex> lock(mutex);
-    rays.insert(rays.end(), local.begin(), local.end());
-  };
-  nook::evaluation::ObserveViews(first, caster, model, capture);
-  size_t occluded = 0;
-  double bare_cpu_s = 0;
-  const double bare_s = BareOccludedSeconds(mesh, rays, &occluded, &bare_cpu_s);
-  std::printf("first %d views: evaluation %lld rays in %.3f s wall / %.3f s CPU: %.2f Mrays/s\n", kBareViews,
-              static_cast<long long>(first_rays), eval_s, eval_cpu_s, first_rays / eval_s / 1e6);
-  std::printf("bare rtcOccluded16 loop over the same %zu rays (%zu occluded): %.3f s wall / %.3f s CPU: %.2f Mrays/s\n",
-              rays.size(), occluded, bare_s, bare_cpu_s, rays.size() / bare_s / 1e6);
-  std::printf("ratio evaluation / bare: %.3f by wall time, %.3f by CPU time (goal >= 0.7)\n", bare_s / eval_s,
-              bare_cpu_s / eval_cpu_s);
-  std::printf("peak memory: %.1f MiB\n", PeakMemoryMiB());
-  return 0;
+
+    // The bundled tower mission first, so that its peak memory is its own.
+    const nook::Mission mission = nook::LoadMission(assets / "tower" / "mission.json");
+    const nook::Mesh tower = nook::LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
+    const nook::Plan tower_plan = MakeAssetTowerPlan(mission);
+    nook::evaluation::EvaluateOptions tower_options;
+    tower_options.spec = mission.evaluation;
+    RunScene("tower mission", tower_plan, tower_plan, tower, mission.objects, tower_options);
+
+    std::printf("1M tower: built in %.2f s (P4 RTK, GSD 3 mm, stand-off %.2f m)\n", Seconds(start), plan.stand_off_m);
+    nook::Plan first = plan;  // the ratio on the first views: their rays fit in memory
+    first.strips.resize(std::min<size_t>(plan.strips.size(), kBareViews / kViewsPerRing));
+    RunScene("1M tower", plan, first, mesh, {}, {});
+    std::printf("peak memory: %.1f MiB\n", PeakMemoryMiB());
+    return 0;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "bench_evaluation: %s\n", error.what());
+    return 1;
+  }
 }

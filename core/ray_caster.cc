@@ -355,6 +355,44 @@ struct RayCaster::Impl {
     }
   }
 
+  // OccludedChunk for rays in the local float frame: the per-packet constants are written once, the
+  // coordinates are copied 16 at a time (no conversion), so the loop costs little next to Embree.
+  void OccludedLocalChunk(const LocalRayBatch& rays, size_t first, size_t count, uint8_t* occluded) const {
+    [[maybe_unused]] const ScopedFlushDenormals flush;
+    RTCIntersectContext contexts[2];
+    InitContexts(contexts);
+    alignas(64) int valid[kPacketSize];
+    alignas(64) RTCRay16 packet;
+    for (int i = 0; i < kPacketSize; ++i) {  // Embree writes only tfar of an occlusion packet
+      packet.tnear[i] = 0.0f;
+      packet.time[i] = 0.0f;
+      packet.mask[i] = kAllMask;
+      packet.id[i] = 0;
+      packet.flags[i] = 0;
+    }
+    const float* sources[7] = {rays.origin_x.data(),    rays.origin_y.data(),    rays.origin_z.data(),
+                               rays.direction_x.data(), rays.direction_y.data(), rays.direction_z.data(),
+                               rays.t_far.data()};
+    float* targets[7] = {packet.org_x, packet.org_y, packet.org_z, packet.dir_x, packet.dir_y, packet.dir_z, packet.tfar};
+    const size_t end = first + count;
+    for (size_t begin = first; begin < end; begin += kPacketSize) {
+      const int active = static_cast<int>(std::min<size_t>(kPacketSize, end - begin));
+      for (int k = 0; k < 7; ++k) std::copy_n(sources[k] + begin, active, targets[k]);
+      for (int i = 0; i < active; ++i) valid[i] = packet.tfar[i] >= 0.0f ? -1 : 0;
+      for (int i = active; i < kPacketSize; ++i) {  // well-defined values that can never hit
+        valid[i] = 0;
+        packet.org_x[i] = packet.org_y[i] = packet.org_z[i] = 0.0f;
+        packet.dir_x[i] = packet.dir_y[i] = 0.0f;
+        packet.dir_z[i] = 1.0f;
+        packet.tfar[i] = -std::numeric_limits<float>::infinity();
+      }
+      rtcOccluded16(valid, scene, &contexts[IsCoherent(packet, active)], &packet);
+      for (int i = 0; i < active; ++i) {
+        occluded[begin + i] = (valid[i] != 0) & (packet.tfar[i] == -std::numeric_limits<float>::infinity());
+      }
+    }
+  }
+
   // Number of surface crossings along `ray` (t_far = infinity), re-tracing from just past each hit.
   // A second triangle at exactly the same float t (a shared edge) is skipped: an edge counts once.
   int CountCrossings(Ray ray) const {
@@ -456,6 +494,24 @@ void RayCaster::OccludedBatch(std::span<const Ray> rays, std::span<uint8_t> occl
   tbb::parallel_for(size_t{0}, num_chunks, [&](size_t chunk) {
     const size_t begin = chunk * kChunkRays;
     impl_->OccludedChunk(rays.data() + begin, std::min(kChunkRays, rays.size() - begin), occluded.data() + begin);
+  });
+}
+
+void RayCaster::OccludedBatch(const LocalRayBatch& rays, std::span<uint8_t> occluded) const {
+  const size_t count = rays.size();
+  NOOK_CHECK(occluded.size() == count) << occluded.size() << " results for " << count << " rays";
+  for (const std::span<const float>& array : {rays.origin_x, rays.origin_y, rays.origin_z, rays.direction_x,
+                                              rays.direction_y, rays.direction_z}) {
+    NOOK_CHECK(array.size() == count) << "ray batch: an array of " << array.size() << " for " << count << " rays";
+  }
+  if (count <= kChunkRays) {
+    impl_->OccludedLocalChunk(rays, 0, count, occluded.data());
+    return;
+  }
+  const size_t num_chunks = (count + kChunkRays - 1) / kChunkRays;
+  tbb::parallel_for(size_t{0}, num_chunks, [&](size_t chunk) {
+    const size_t begin = chunk * kChunkRays;
+    impl_->OccludedLocalChunk(rays, begin, std::min(kChunkRays, count - begin), occluded.data());
   });
 }
 

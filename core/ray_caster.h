@@ -34,6 +34,17 @@ struct RayHit {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();   // unit geometric normal of the triangle
 };
 
+// Rays already in the BVH's frame, for callers that trace millions: float coordinates relative to
+// Mesh::origin_m (form them in double as point_m - mesh().origin_m and round once, so that models at
+// UTM coordinates stay exact), structure of arrays, one entry per ray in every span. A ray covers
+// t in [0, t_far[i]] in units of |direction|; t_far < 0 makes it inactive (never occluded).
+struct LocalRayBatch {
+  std::span<const float> origin_x, origin_y, origin_z;
+  std::span<const float> direction_x, direction_y, direction_z;
+  std::span<const float> t_far;
+  size_t size() const { return t_far.size(); }
+};
+
 struct NearestSurface {
   bool found = false;  // false when nothing lies within the query radius
   double distance_m = std::numeric_limits<double>::infinity();
@@ -60,6 +71,12 @@ class RayCaster {
   // rays.size() elements. Coherent rays (one camera, one surface region) run fastest.
   void IntersectBatch(std::span<const Ray> rays, std::span<RayHit> hits) const;
   void OccludedBatch(std::span<const Ray> rays, std::span<uint8_t> occluded) const;
+  // The same test for rays in the mesh's local float frame, without the per-ray conversion: packets
+  // of 16 are loaded straight from the arrays. Up to 4096 rays run on the calling thread (callers
+  // that parallelise themselves pass blocks of that size), more are split into TBB tasks.
+  // `occluded[i]` is 1 when a triangle lies on ray i. Same packets and results as OccludedBatch on
+  // the equivalent double rays.
+  void OccludedBatch(const LocalRayBatch& rays, std::span<uint8_t> occluded) const;
 
   // Nearest surface point to `point_m` within `max_distance_m` (rtcPointQuery, exact
   // point-triangle distance).

@@ -7,7 +7,8 @@
 //   in the image Camera::Project (distortion included) lands inside [0,W) x [0,H), in front (z > 0);
 //   incidence    angle(normal, C - X) <= max_incidence_deg;
 //   unoccluded   no triangle on the segment from X + surface_offset_m * normal to C
-//                (RayCaster::OccludedBatch, ending 1e-4 of that distance short of C).
+//                (RayCaster::OccludedBatch on float rays relative to the mesh origin, ending 1e-4
+//                of that distance short of C).
 // A view sees a triangle when it sees at least min_visible_fraction of the triangle's samples.
 // Its effective GSD in that view is sqrt(A_world / A_image_px) over the seen samples, A_image_px
 // from the exact local Jacobian of the projection (distortion included) at each sample.
@@ -33,9 +34,10 @@ struct VisibilityOptions {
   double min_range_m = 0.05;         // nearer samples are not seen (lens minimum focus distance)
   double max_range_m = std::numeric_limits<double>::infinity();  // Evaluate sets 10 x stand-off
   double surface_offset_m = 0.005;   // occlusion rays start this far off the surface (float BVH)
-  int clusters_per_task = 16;        // TBB work unit: 16 clusters of 64 triangles
-  // Called with every batch of occlusion rays (benchmarks); concurrently from several threads.
-  std::function<void(std::span<const Ray>)> ray_observer;
+  int clusters_per_task = 16;        // TBB work unit: at most 16 clusters of 64 triangles (fewer on small meshes)
+  // Called with every batch of occlusion rays, as traced (local float frame of the mesh, see
+  // RayCaster::OccludedBatch), for benchmarks; concurrently from several threads.
+  std::function<void(const LocalRayBatch&)> ray_observer;
 };
 
 // One (triangle, view) pair where the view sees the triangle.

@@ -243,6 +243,57 @@ TEST_P(RayCasterTest, BatchSizeMismatchThrows) {
   caster_.IntersectBatch({}, {});  // empty batches are fine
 }
 
+// Float rays relative to the mesh origin (structure of arrays) give the results of the same rays in
+// double, at UTM coordinates too; a batch larger than one chunk runs in TBB tasks, a negative t_far
+// makes a ray inactive, and arrays of the wrong size are refused.
+TEST_P(RayCasterTest, LocalFloatBatchesMatchDoubleRays) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> around(-5.0, 5.0), target(-1.5, 1.5), t_far(0.3, 1.2);
+  constexpr int kNumRays = 9001;  // more than two chunks of 4096, not a multiple of 16
+  std::vector<Ray> rays;
+  std::array<std::vector<float>, 7> arrays;
+  const Eigen::Vector3d origin_m = caster_.mesh().origin_m;
+  for (int i = 0; i < kNumRays; ++i) {
+    const Eigen::Vector3d start = center_m_ + Eigen::Vector3d(around(rng), around(rng), around(rng));
+    const Eigen::Vector3d end = center_m_ + Eigen::Vector3d(target(rng), target(rng), target(rng));
+    const Eigen::Vector3d local = start - origin_m;
+    const Eigen::Vector3d direction = end - start;
+    const float far = i % 101 == 0 ? -1.0f : static_cast<float>(t_far(rng));  // exact in float
+    rays.push_back(MakeRay(start, direction, 0.0, far < 0 ? -1.0 : static_cast<double>(far)));
+    const float values[7] = {static_cast<float>(local.x()),     static_cast<float>(local.y()),
+                             static_cast<float>(local.z()),     static_cast<float>(direction.x()),
+                             static_cast<float>(direction.y()), static_cast<float>(direction.z()), far};
+    for (int k = 0; k < 7; ++k) arrays[k].push_back(values[k]);
+  }
+  const LocalRayBatch batch{arrays[0], arrays[1], arrays[2], arrays[3], arrays[4], arrays[5], arrays[6]};
+  std::vector<uint8_t> local_occluded(kNumRays, 7), occluded(kNumRays);
+  caster_.OccludedBatch(batch, local_occluded);
+  caster_.OccludedBatch(rays, occluded);
+  int num_occluded = 0;
+  for (int i = 0; i < kNumRays; ++i) {
+    if (i % 101 == 0) {
+      EXPECT_EQ(local_occluded[i], 0) << "inactive ray " << i;
+      continue;
+    }
+    EXPECT_EQ(local_occluded[i], occluded[i]) << "ray " << i;
+    num_occluded += local_occluded[i];
+  }
+  EXPECT_GT(num_occluded, kNumRays / 10);
+  EXPECT_LT(num_occluded, kNumRays * 9 / 10);
+  // A small batch (one chunk, on the calling thread) agrees with the large one.
+  std::vector<uint8_t> small(100);
+  const auto head = [](const std::vector<float>& v) { return std::span<const float>(v.data(), 100); };
+  caster_.OccludedBatch({head(arrays[0]), head(arrays[1]), head(arrays[2]), head(arrays[3]), head(arrays[4]),
+                         head(arrays[5]), head(arrays[6])},
+                        small);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(small[i], local_occluded[i]) << "ray " << i;
+  std::vector<uint8_t> wrong(kNumRays - 1);
+  EXPECT_THROW(caster_.OccludedBatch(batch, wrong), InternalError);
+  LocalRayBatch short_origin = batch;
+  short_origin.origin_y = short_origin.origin_y.first(10);
+  EXPECT_THROW(caster_.OccludedBatch(short_origin, local_occluded), InternalError);
+}
+
 TEST_P(RayCasterTest, NearestOutsideInFaceEdgeAndCornerRegions) {
   struct Case {
     Eigen::Vector3d offset, closest_offset;
