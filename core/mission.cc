@@ -326,9 +326,58 @@ FlightSpec ReadFlight(const JsonReader& flight) {
   return result;
 }
 
+// A non-empty list of non-empty names.
+std::vector<std::string> ReadNames(const JsonReader& list) {
+  list.ExpectArray();
+  if (list.Size() == 0) list.Fail("must list at least one name");
+  std::vector<std::string> names;
+  for (size_t i = 0; i < list.Size(); ++i) {
+    const JsonReader name = list.Element(i);
+    if (!name.value().is_string() || name.value().get<std::string>().empty()) {
+      name.Fail("= " + ShortJson(name.value()) + ": must be a non-empty string");
+    }
+    names.push_back(name.value().get<std::string>());
+  }
+  return names;
+}
+
+EvaluationTargetSpec ReadEvaluationTarget(const JsonReader& target) {
+  target.ExpectObject();
+  target.ExpectOnlyKeys({"groups", "materials", "region_m", "normal", "normal_max_angle_deg", "all"});
+  EvaluationTargetSpec result;
+  if (target.Has("groups")) result.groups = ReadNames(target.Child("groups"));
+  if (target.Has("materials")) result.materials = ReadNames(target.Child("materials"));
+  if (target.Has("region_m")) {
+    result.region_m = target.Vector2List("region_m");
+    if (result.region_m.size() < 3) target.FailAt("region_m", "needs at least 3 [x, y] points");
+    double twice_area = 0;
+    for (size_t i = 0; i < result.region_m.size(); ++i) {
+      const Eigen::Vector2d& a = result.region_m[i];
+      const Eigen::Vector2d& b = result.region_m[(i + 1) % result.region_m.size()];
+      twice_area += a.x() * b.y() - b.x() * a.y();
+    }
+    if (!(std::abs(twice_area) > 1e-9)) target.FailAt("region_m", "encloses no area (collinear or repeated points)");
+  }
+  if (target.Has("normal")) {
+    const Eigen::Vector3d normal = target.Vector3("normal");
+    if (!(normal.norm() > 0)) target.FailAt("normal", "= [0, 0, 0]: must not be the zero vector");
+    result.normal = normal.normalized();
+  }
+  if (target.Has("normal_max_angle_deg")) {
+    if (!result.normal) target.FailAt("normal_max_angle_deg", "applies to evaluation.target.normal, which is not given");
+    result.normal_max_angle_deg = target.InRange("normal_max_angle_deg", 0, 180, false);
+    if (!(result.normal_max_angle_deg > 0)) target.FailAt("normal_max_angle_deg", "= 0: must be greater than 0");
+  }
+  result.all = target.Bool("all", false);
+  if (result.Empty()) {
+    target.Fail("selects nothing: give groups, materials, region_m, normal or \"all\": true (or leave the key out)");
+  }
+  return result;
+}
+
 EvaluationSpec ReadEvaluation(const JsonReader& evaluation) {
   evaluation.ExpectOnlyKeys({"max_incidence_deg", "min_views", "gsd_tolerance", "min_parallax_deg",
-                             "region_margin_m", "samples_per_m2"});
+                             "region_margin_m", "samples_per_m2", "target"});
   EvaluationSpec result;
   if (evaluation.Has("max_incidence_deg")) result.max_incidence_deg = evaluation.InRange("max_incidence_deg", 0, 90, false);
   if (evaluation.Has("min_views")) {
@@ -339,6 +388,7 @@ EvaluationSpec ReadEvaluation(const JsonReader& evaluation) {
   if (evaluation.Has("min_parallax_deg")) result.min_parallax_deg = evaluation.InRange("min_parallax_deg", 0, 90, false);
   if (evaluation.Has("region_margin_m")) result.region_margin_m = evaluation.InRange("region_margin_m", 0, 1e4, false);
   if (evaluation.Has("samples_per_m2")) result.samples_per_m2 = evaluation.Positive("samples_per_m2");
+  if (evaluation.Has("target")) result.target = ReadEvaluationTarget(evaluation.Child("target"));
   return result;
 }
 

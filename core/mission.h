@@ -124,6 +124,19 @@ struct FlightSpec {
   HeightReference height_reference = HeightReference::kRelativeToTakeoff;
 };
 
+// `evaluation.target`: the target surface chosen by a selection instead of the objects' rules
+// (docs/evaluation.md "Target surface"; the same keys as coverage.json `target.selection`). Every
+// given filter must hold; `nook evaluate --target-*` options replace the whole selection.
+struct EvaluationTargetSpec {
+  std::vector<std::string> groups;         // mesh group names (OBJ g/o)
+  std::vector<std::string> materials;      // material names
+  std::vector<Eigen::Vector2d> region_m;   // XY polygon (proxy frame, >= 3 points) holding the centroid
+  std::optional<Eigen::Vector3d> normal;   // unit; face normal within normal_max_angle_deg of it
+  double normal_max_angle_deg = 60.0;      // (0, 180]
+  bool all = false;                        // every non-degenerate triangle
+  bool Empty() const { return groups.empty() && materials.empty() && region_m.empty() && !normal && !all; }
+};
+
 struct EvaluationSpec {
   double max_incidence_deg = 70.0;
   int min_views = 2;
@@ -131,6 +144,7 @@ struct EvaluationSpec {
   double min_parallax_deg = 5.0;
   double region_margin_m = 2.0;
   double samples_per_m2 = 4.0;
+  EvaluationTargetSpec target;  // empty: the objects' rules
 };
 
 struct Mission {

@@ -57,6 +57,16 @@ EvaluateOptions ResolveOptions(const Plan& plan, EvaluateOptions options) {
   options.target_rules.region_margin_m = options.spec.region_margin_m;
   const double stand_off = plan.stand_off_m > 0 ? plan.stand_off_m : plan.camera.DistanceForGsd(plan.requirements.gsd_m);
   if (std::isinf(options.visibility.max_range_m)) options.visibility.max_range_m = options.max_range_factor * stand_off;
+  // The mission's evaluation.target, unless the caller (the command line) gave a selection itself.
+  const EvaluationTargetSpec& target = options.spec.target;
+  if (options.selection.Empty() && !target.Empty()) {
+    options.selection.groups = target.groups;
+    options.selection.materials = target.materials;
+    options.selection.region_m = target.region_m;
+    options.selection.normal = target.normal;
+    options.selection.normal_max_angle_deg = target.normal_max_angle_deg;
+    options.selection.all = target.all;
+  }
   return options;
 }
 

@@ -102,6 +102,56 @@ TEST_F(MissionTest, ClockwiseFootprintIsReversed) {
   EXPECT_EQ(loaded.objects[2].footprint_m.front(), Eigen::Vector2d(24, 0));
 }
 
+// evaluation.target: the selection keys of coverage.json's target.selection, validated with paths.
+TEST_F(MissionTest, EvaluationTargetSelection) {
+  json m = ValidMission();
+  m["evaluation"] = json::parse(R"({"min_views": 3, "target": {"groups": ["storey1_wall", "roof"],
+      "materials": ["stone"], "region_m": [[-5, -5], [5, -5], [5, 5], [-5, 5]], "normal": [0, -2, 0],
+      "normal_max_angle_deg": 45}})");
+  const Mission mission = Load(m);
+  const EvaluationTargetSpec& target = mission.evaluation.target;
+  EXPECT_EQ(mission.evaluation.min_views, 3);
+  EXPECT_EQ(target.groups, (std::vector<std::string>{"storey1_wall", "roof"}));
+  EXPECT_EQ(target.materials, (std::vector<std::string>{"stone"}));
+  ASSERT_EQ(target.region_m.size(), 4u);
+  ASSERT_TRUE(target.normal.has_value());
+  EXPECT_LT((*target.normal - Eigen::Vector3d(0, -1, 0)).norm(), 1e-12);  // normalised
+  EXPECT_EQ(target.normal_max_angle_deg, 45);
+  EXPECT_FALSE(target.all);
+  EXPECT_FALSE(target.Empty());
+  m["evaluation"] = json::parse(R"({"target": {"all": true}})");
+  EXPECT_TRUE(Load(m).evaluation.target.all);
+  m.erase("evaluation");
+  EXPECT_TRUE(Load(m).evaluation.target.Empty());
+
+  auto error_of = [&](const char* target_json) {
+    json broken = ValidMission();
+    broken["evaluation"] = {{"target", json::parse(target_json)}};
+    return ErrorOf(broken);
+  };
+  std::string error = error_of(R"({"normal": [0, 0]})");
+  EXPECT_CONTAINS(error, "evaluation.target.normal");
+  error = error_of(R"({"normal": [0, 0, 0]})");
+  EXPECT_CONTAINS(error, "evaluation.target.normal");
+  EXPECT_CONTAINS(error, "zero vector");
+  error = error_of(R"({"normal": [0, 0, 1], "normal_max_angle_deg": 200})");
+  EXPECT_CONTAINS(error, "evaluation.target.normal_max_angle_deg = 200");
+  EXPECT_CONTAINS(error, "[0, 180]");
+  EXPECT_CONTAINS(error_of(R"({"normal_max_angle_deg": 30})"), "evaluation.target.normal_max_angle_deg: applies to");
+  error = error_of(R"({"groups": ["roof", 3]})");
+  EXPECT_CONTAINS(error, "evaluation.target.groups[1] = 3");
+  EXPECT_CONTAINS(error, "non-empty string");
+  EXPECT_CONTAINS(error_of(R"({"materials": []})"), "evaluation.target.materials: must list at least one name");
+  EXPECT_CONTAINS(error_of(R"({"region_m": [[0, 0], [1, 0]]})"), "evaluation.target.region_m: needs at least 3");
+  EXPECT_CONTAINS(error_of(R"({"region_m": [[0, 0], [1, 1], [2, 2]]})"), "encloses no area");
+  EXPECT_CONTAINS(error_of(R"({"all": "yes"})"), "evaluation.target.all");
+  EXPECT_CONTAINS(error_of(R"({})"), "evaluation.target: selects nothing");
+  error = error_of(R"({"group": ["roof"]})");
+  EXPECT_CONTAINS(error, "evaluation.target");
+  EXPECT_CONTAINS(error, "groups");  // the nearest allowed key
+  EXPECT_CONTAINS(error_of(R"(["roof"])"), "evaluation.target");
+}
+
 TEST_F(MissionTest, ExplicitCamera) {
   json mission = ValidMission();
   mission["camera"] = json::parse(R"({"sensor_width_mm": 13.2, "sensor_height_mm": 8.8, "focal_length_mm": 8.8,

@@ -155,5 +155,25 @@ TEST(TargetSurface, BodyAndPlaneRules) {
   EXPECT_EQ(target.mask[2] + target.mask[3], 2);
 }
 
+// The mission's evaluation.target (EvaluationSpec::target) replaces the objects' rule, and is
+// written into coverage.json; a selection of the caller (the command line) replaces it in turn.
+TEST(TargetSurface, MissionTargetSelectsTheSurface) {
+  const Mesh mesh = MakeFacade(1.0);
+  const Plan plan = FacadePlan();
+  EvaluateOptions options = QuietOptions();
+  options.spec.target.region_m = {{0, -1}, {20, -1}, {20, 1}, {0, 1}};  // the west half of the facade
+  EXPECT_EQ(ResolveOptions(plan, options).selection.region_m.size(), 4u);
+  const Evaluation half = EvaluatePlan(plan, mesh, {}, options);
+  EXPECT_EQ(half.target.rule, "selection");
+  EXPECT_NEAR(half.mission.target.target_area_m2, 400, 1e-6);
+  const nlohmann::ordered_json coverage = CoverageJson(plan, mesh, half);
+  EXPECT_EQ(coverage["target"]["mode"], "selection");
+  EXPECT_EQ(coverage["target"]["selection"]["region_m"].size(), 4u);
+  options.selection.groups = {"facade"};
+  const Evaluation whole = EvaluatePlan(plan, mesh, {}, options);
+  EXPECT_NEAR(whole.mission.target.target_area_m2, 800, 1e-6);
+  EXPECT_FALSE(CoverageJson(plan, mesh, whole)["target"]["selection"].contains("region_m"));
+}
+
 }  // namespace
 }  // namespace nook::evaluation
