@@ -42,7 +42,7 @@ constexpr int kPrefetchFrames = 6;
 // A triangle of a block whose samples passed every test but occlusion.
 struct Candidate {
   uint32_t triangle;
-  int ray_begin, ray_count, samples;
+  int ray_begin, ray_count, samples_per_side;
   float cos_incidence;
 };
 
@@ -113,6 +113,8 @@ struct VisibilityEvaluator::Impl {
   // splits into enough tasks to balance the cores (the results do not depend on it: blocks are
   // concatenated in cluster order).
   int clusters_per_task = 1;
+  // Per samples-per-side k: seen samples a view needs, max(1, ceil(min_visible_fraction k^2)).
+  std::array<int, kMaxSamplesPerSide + 1> needed_samples{};
   std::vector<BlockResult> blocks;
   tbb::enumerable_thread_specific<Scratch> scratch;
   const void* advised_log = nullptr;  // observation storage already given the huge-page hint
@@ -120,6 +122,9 @@ struct VisibilityEvaluator::Impl {
   Impl(const RayCaster& c, const SurfaceModel& m, const Camera& cam, const VisibilityOptions& o)
       : caster(c), model(m), camera(cam), options(o) {
     constexpr int kMinTasksPerView = 64;
+    for (int k = 1; k <= kMaxSamplesPerSide; ++k) {
+      needed_samples[k] = std::max(1, static_cast<int>(std::ceil(options.min_visible_fraction * (k * k) - 1e-9)));
+    }
     clusters_per_task = std::clamp(model.clusters.NumClusters() / kMinTasksPerView, 1, std::max(1, options.clusters_per_task));
     cos_max_incidence = std::cos(DegToRad(options.max_incidence_deg));
     cos2_max_incidence = cos_max_incidence * cos_max_incidence;
@@ -240,7 +245,7 @@ struct VisibilityEvaluator::Impl {
         // behind the camera) has no sample in the image: skip its samples. Every sample is a
         // convex combination of the corners; the 1e-9 relative slack keeps rounding out of it.
         if (samples > 1 && OutsideFrustum(f, camera_from_world, center_m, planes)) continue;
-        const int needed = std::max(1, static_cast<int>(std::ceil(options.min_visible_fraction * samples - 1e-9)));
+        const int needed = needed_samples[k];
         const Eigen::Vector3d tc1 = camera_from_world * f.tangent1, tc2 = camera_from_world * f.tangent2;
         const std::vector<Eigen::Vector2d>& table = SampleTable(k);
         const int ray_begin = s.num_rays;
@@ -293,7 +298,7 @@ struct VisibilityEvaluator::Impl {
           continue;
         }
         const Eigen::Vector3d to_centroid = center_m - f.centroid_m;
-        candidates.push_back({static_cast<uint32_t>(t), ray_begin, count, samples,
+        candidates.push_back({static_cast<uint32_t>(t), ray_begin, count, k,
                               static_cast<float>(f.normal.dot(to_centroid) / to_centroid.norm())});
       }
     }
@@ -313,8 +318,7 @@ struct VisibilityEvaluator::Impl {
         ++visible;
         magnification += s.magnification[j];
       }
-      const int needed = std::max(1, static_cast<int>(std::ceil(options.min_visible_fraction * candidate.samples - 1e-9)));
-      if (visible < needed || !(magnification > 0)) continue;
+      if (visible < needed_samples[candidate.samples_per_side] || !(magnification > 0)) continue;
       // A_world / A_px = (visible * A/n) / (sum magnification * A/n).
       result.observations.push_back({candidate.triangle, view_index,
                                      static_cast<float>(std::sqrt(visible / magnification)),
