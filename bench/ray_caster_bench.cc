@@ -3,15 +3,17 @@
 //
 // Scene: a ~1M-triangle height field at UTM coordinates. Rays: coherent primary rays of a 1920x1080
 // pinhole camera, occlusion rays from every primary hit to a second camera, and (as a control for the
-// coherence detection) scattered rays. The bare loop traces the same rays (already in float, relative
-// to the mesh origin) with the same packets and TBB chunks and stores only t, triangle and
-// barycentrics; it runs once with Embree's default context and once with the COHERENT flag, and the
+// coherence detection) scattered rays; the occlusion rays also once in the local float SoA form of
+// RayCaster::OccludedBatch(LocalRayBatch) that the evaluation uses. The bare loop traces the same
+// rays (already in float, relative to the mesh origin) with the same packets and TBB chunks and
+// stores only t, triangle and barycentrics; it runs once with Embree's default context and once with the COHERENT flag, and the
 // ratio is taken against the faster of the two. Each time is the best of several repetitions.
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -307,6 +309,23 @@ int Run() {
   std::vector<uint8_t> occluded(shadow.size()), bare_occluded(shadow.size()), bare_occluded_coherent(shadow.size());
   std::vector<nook::RayHit> scattered_hits(scattered.size());
   std::vector<BareHit> scattered_bare_hits(scattered.size());
+  // The occlusion rays once more in RayCaster's local float frame, structure of arrays, t from 0
+  // (origins moved to t_near): the entry point the evaluation traces through. The bare loops get
+  // the very same floats.
+  std::array<std::vector<float>, 7> local;
+  std::vector<FloatRay> local_f(shadow.size());
+  for (size_t i = 0; i < shadow.size(); ++i) {
+    const nook::Ray& ray = shadow[i];
+    const Eigen::Vector3d origin = ray.origin_m + ray.t_near * ray.direction - mesh.origin_m;
+    const float values[7] = {static_cast<float>(origin.x()),        static_cast<float>(origin.y()),
+                             static_cast<float>(origin.z()),        static_cast<float>(ray.direction.x()),
+                             static_cast<float>(ray.direction.y()), static_cast<float>(ray.direction.z()),
+                             static_cast<float>(ray.t_far - ray.t_near)};
+    for (int k = 0; k < 7; ++k) local[k].push_back(values[k]);
+    local_f[i] = {{values[0], values[1], values[2]}, {values[3], values[4], values[5]}, 0.0f, values[6]};
+  }
+  const nook::LocalRayBatch local_batch{local[0], local[1], local[2], local[3], local[4], local[5], local[6]};
+  std::vector<uint8_t> local_occluded(shadow.size()), bare_local(shadow.size()), bare_local_coherent(shadow.size());
   constexpr RTCIntersectContextFlags kDefault = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   constexpr RTCIntersectContextFlags kCoherent = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
 
@@ -323,6 +342,10 @@ int Run() {
        BestTimes({[&] { caster->IntersectBatch(scattered, scattered_hits); },
                   [&] { BareIntersect(scene, kDefault, scattered_f, &scattered_bare_hits); },
                   [&] { BareIntersect(scene, kCoherent, scattered_f, &scattered_bare_hits); }})},
+      {"occluded local SoA", shadow.size(),
+       BestTimes({[&] { caster->OccludedBatch(local_batch, local_occluded); },
+                  [&] { BareOccluded(scene, kDefault, local_f, &bare_local); },
+                  [&] { BareOccluded(scene, kCoherent, local_f, &bare_local_coherent); }})},
   };
 
   // All must have computed the same thing (up to ties between the two triangles of a shared edge).
@@ -337,6 +360,7 @@ int Run() {
   for (size_t i = 0; i < occluded.size(); ++i) {
     num_occluded += occluded[i];
     occluded_mismatch += (occluded[i] != bare_occluded[i]) + (occluded[i] != bare_occluded_coherent[i]);
+    occluded_mismatch += (local_occluded[i] != bare_local[i]) + (local_occluded[i] != bare_local_coherent[i]);
   }
 
   std::printf("mesh: %d triangles; BVH build nook %.3f s, bare %.3f s; best of %d runs\n", mesh.NumTriangles(),
@@ -349,7 +373,8 @@ int Run() {
   std::printf("ratio = nook / faster bare (wall time; cpu ratio from process CPU time); against bare with "
               "Embree's default flags: intersect %.3f, occluded %.3f\n",
               rows[0].RatioDefault(), rows[1].RatioDefault());
-  std::printf("ratio_intersect: %.3f\nratio_occluded: %.3f\n", rows[0].Ratio(), rows[1].Ratio());
+  std::printf("ratio_intersect: %.3f\nratio_occluded: %.3f\nratio_occluded_local: %.3f\n", rows[0].Ratio(),
+              rows[1].Ratio(), rows[3].Ratio());
   // Ties at shared edges may pick either triangle; more than a handful means a real difference.
   return hit_mismatch + occluded_mismatch <= 100 ? 0 : 2;
 }
