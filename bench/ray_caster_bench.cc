@@ -6,8 +6,9 @@
 // coherence detection) scattered rays; the occlusion rays also once in the local float SoA form of
 // RayCaster::OccludedBatch(LocalRayBatch) that the evaluation uses. The bare loop traces the same
 // rays (already in float, relative to the mesh origin) with the same packets and TBB chunks and
-// stores only t, triangle and barycentrics; it runs once with Embree's default context and once with the COHERENT flag, and the
-// ratio is taken against the faster of the two. Each time is the best of several repetitions.
+// stores only t, triangle and barycentrics; it runs once with Embree's default context and once with
+// the COHERENT flag, and the ratio is taken against the faster of the two. Each time is the best of
+// several repetitions.
 #include <embree3/rtcore.h>
 #include <tbb/parallel_for.h>
 
