@@ -198,6 +198,7 @@ struct BareResult {
   Timing timing;
   size_t occluded = 0;
   const char* mode = "";
+  double cpu_s[2] = {0, 0};  // default, coherent traversal
 };
 
 // The bare loop: the mesh in its own Embree scene (same float vertices), the captured rays in
@@ -257,6 +258,7 @@ BareResult BareOccluded(const nook::Mesh& mesh, const CapturedRays& rays) {
         });
       });
     }
+    best.cpu_s[coherent] = timing.cpu_s;
     if (timing.cpu_s < best.timing.cpu_s) {
       best.timing = timing;
       best.mode = coherent ? "coherent" : "default";
@@ -308,6 +310,8 @@ void RunScene(const char* name, const nook::Plan& plan, const nook::Plan& ratio_
               "%.3f s wall / %.3f s CPU: %.2f Mrays/s\n",
               name, ratio_plan.NumViewpoints(), bare.mode, rays.size(), bare.occluded, bare.timing.wall_s,
               bare.timing.cpu_s, rays.size() / bare.timing.wall_s / 1e6);
+  std::printf("%s: bare CPU time with Embree's default traversal %.3f s, coherent %.3f s\n", name, bare.cpu_s[0],
+              bare.cpu_s[1]);
   std::printf("%s: ratio evaluation / bare: %.3f by wall time, %.3f by CPU time (goal >= 0.7)\n", name,
               bare.timing.wall_s / eval.wall_s, bare.timing.cpu_s / eval.cpu_s);
   std::printf("%s: peak memory so far %.1f MiB\n", name, PeakMemoryMiB());
