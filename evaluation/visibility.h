@@ -53,7 +53,7 @@ struct ObservationLog {
   std::vector<Observation> observations;  // view by view, ascending view index
   std::vector<uint16_t> oblique_views;    // per triangle: views rejected only by incidence
   int64_t rays = 0;                       // occlusion rays traced
-  int64_t samples_tested = 0;             // samples projected (after cluster culling)
+  int64_t samples_tested = 0;             // samples projected (after cluster and triangle culling)
   int views = 0;                          // views evaluated
 };
 
