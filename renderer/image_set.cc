@@ -157,6 +157,7 @@ ImageSetSummary RenderImageSet(const Plan& plan, const ImageSetOptions& options)
     return paths;
   };
   std::unique_ptr<Renderer> renderer;
+  RenderedImage image;  // reused: every photo has the same size, so its buffers are allocated once
   ProgressReporter progress("images rendered", static_cast<int64_t>(mine.size()));
   for (size_t index : mine) {
     const SelectedImage& selected = all[index];
@@ -168,7 +169,7 @@ ImageSetSummary RenderImageSet(const Plan& plan, const ImageSetOptions& options)
     }
     if (!renderer) renderer = std::make_unique<Renderer>(mesh, options.render);
     RenderRequest request{options.color, options.depth, options.triangle_id, options.normal};
-    const RenderedImage image = renderer->Render(camera, WorldFromCamera(selected.viewpoint->Pose()), request);
+    renderer->Render(camera, WorldFromCamera(selected.viewpoint->Pose()), request, &image);
     const int w = image.width, h = image.height;
     if (options.color) {
       cv::Mat rgb(h, w, CV_8UC3, const_cast<uint8_t*>(image.color.data())), bgr;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -66,10 +67,20 @@ struct Renderer::Impl {
   RenderOptions options;
   std::unique_ptr<GlScene> scene;
   GLuint color_program = 0, attribute_program = 0;
+  // Uniform locations, looked up once; the options' uniforms are set once at construction.
+  struct {
+    GLint model_view = -1, projection = -1, sun_in_view = -1, orthographic = -1, has_texture = -1, diffuse = -1;
+  } color_uniforms;
+  struct {
+    GLint model_view = -1, projection = -1;
+  } attribute_uniforms;
   mutable gl_util::Framebuffers framebuffers;
+  mutable std::vector<uint8_t> rgba_scratch;   // colour readback, reused across frames
+  mutable std::vector<uint32_t> id_scratch;    // ids when only depth or normals are requested
   int max_renderbuffer = 0;
   int max_samples = 0;
   Eigen::Vector3d bounds_min, bounds_max;
+  Eigen::Vector3f clear_linear;  // the background in the sRGB target's linear encoding
 
   ~Impl() {
     if (!context) return;
@@ -78,6 +89,26 @@ struct Renderer::Impl {
     if (scene) scene->Destroy(*gl);
     if (color_program) gl->DeleteProgram(color_program);
     if (attribute_program) gl->DeleteProgram(attribute_program);
+  }
+
+  // Reads the bound read framebuffer's colour attachment as tightly packed RGB8 into `rgb`.
+  // RGBA8 is the drivers' direct path (on llvmpipe a memcpy: 15 ms at 20 MP, where GL_RGB costs
+  // 50-65 ms in Mesa's generic conversion), so read that into a reused buffer and drop alpha here
+  // (5 ms at 20 MP).
+  void ReadColor(int w, int h, std::vector<uint8_t>* rgb) const {
+    const GladGLContext& g = *gl;
+    const size_t n = static_cast<size_t>(w) * h;
+    rgba_scratch.resize(n * 4);
+    rgb->resize(n * 3);
+    g.PixelStorei(GL_PACK_ALIGNMENT, 4);
+    g.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba_scratch.data());
+    const uint8_t* src = rgba_scratch.data();
+    uint8_t* dst = rgb->data();
+    for (size_t i = 0; i < n; ++i, src += 4, dst += 3) {
+      dst[0] = src[0];
+      dst[1] = src[1];
+      dst[2] = src[2];
+    }
   }
 
   void EnsureFramebuffers(int width, int height) const {
@@ -137,49 +168,36 @@ struct Renderer::Impl {
     if (request.color) {
       g.BindFramebuffer(GL_FRAMEBUFFER, framebuffers.color_fbo);
       g.Enable(GL_FRAMEBUFFER_SRGB);
-      const Eigen::Vector3f& bg = options.background_rgb;
-      g.ClearColor(SrgbToLinear(bg.x()), SrgbToLinear(bg.y()), SrgbToLinear(bg.z()), 1.f);
+      g.ClearColor(clear_linear.x(), clear_linear.y(), clear_linear.z(), 1.f);
       g.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
       g.UseProgram(color_program);
-      g.UniformMatrix4fv(g.GetUniformLocation(color_program, "model_view"), 1, GL_FALSE, model_view.data());
-      g.UniformMatrix4fv(g.GetUniformLocation(color_program, "projection"), 1, GL_FALSE, projection.data());
+      g.UniformMatrix4fv(color_uniforms.model_view, 1, GL_FALSE, model_view.data());
+      g.UniformMatrix4fv(color_uniforms.projection, 1, GL_FALSE, projection.data());
       const Eigen::Vector3f sun = (OpenGlView(world_from_camera).block<3, 3>(0, 0) *
                                    options.sun_direction.normalized()).cast<float>();
-      g.Uniform3f(g.GetUniformLocation(color_program, "sun_in_view"), sun.x(), sun.y(), sun.z());
-      g.Uniform1f(g.GetUniformLocation(color_program, "ambient"), static_cast<float>(options.ambient));
-      g.Uniform1i(g.GetUniformLocation(color_program, "shading"), options.shading ? 1 : 0);
-      g.Uniform1i(g.GetUniformLocation(color_program, "orthographic"), orthographic ? 1 : 0);
-      g.Uniform1i(g.GetUniformLocation(color_program, "diffuse_texture"), 0);
-      const GLint has_texture = g.GetUniformLocation(color_program, "has_texture");
-      const GLint diffuse = g.GetUniformLocation(color_program, "diffuse_color");
+      g.Uniform3f(color_uniforms.sun_in_view, sun.x(), sun.y(), sun.z());
+      g.Uniform1i(color_uniforms.orthographic, orthographic ? 1 : 0);
       g.ActiveTexture(GL_TEXTURE0);
       for (const GlScene::DrawRange& range : scene->ranges()) {
-        g.Uniform1i(has_texture, range.texture ? 1 : 0);
+        g.Uniform1i(color_uniforms.has_texture, range.texture ? 1 : 0);
         g.BindTexture(GL_TEXTURE_2D, range.texture);
-        g.Uniform3f(diffuse, range.diffuse_linear.x(), range.diffuse_linear.y(), range.diffuse_linear.z());
+        g.Uniform3f(color_uniforms.diffuse, range.diffuse_linear.x(), range.diffuse_linear.y(), range.diffuse_linear.z());
         g.DrawElements(GL_TRIANGLES, range.triangle_count * 3, GL_UNSIGNED_INT,
                        reinterpret_cast<const void*>(static_cast<uintptr_t>(range.first_triangle) * 3 * sizeof(uint32_t)));
       }
-      GLuint read_fbo = framebuffers.color_fbo;
+      g.BindTexture(GL_TEXTURE_2D, 0);
       if (framebuffers.samples > 1) {
-        g.BindFramebuffer(GL_READ_FRAMEBUFFER, framebuffers.color_fbo);
         g.BindFramebuffer(GL_DRAW_FRAMEBUFFER, framebuffers.resolve_fbo);
         g.BlitFramebuffer(0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-        read_fbo = framebuffers.resolve_fbo;
+        g.BindFramebuffer(GL_READ_FRAMEBUFFER, framebuffers.resolve_fbo);
       }
+      // Read the stored sRGB bytes, not decoded values.
       g.Disable(GL_FRAMEBUFFER_SRGB);
-      g.BindFramebuffer(GL_FRAMEBUFFER, read_fbo);
       g.ReadBuffer(GL_COLOR_ATTACHMENT0);
-      std::vector<uint8_t> rgba(static_cast<size_t>(w) * h * 4);
-      g.PixelStorei(GL_PACK_ALIGNMENT, 1);
-      g.ReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
-      out->color.resize(static_cast<size_t>(w) * h * 3);
-      for (size_t i = 0, n = static_cast<size_t>(w) * h; i < n; ++i) {
-        out->color[3 * i] = rgba[4 * i];
-        out->color[3 * i + 1] = rgba[4 * i + 1];
-        out->color[3 * i + 2] = rgba[4 * i + 2];
-      }
+      ReadColor(w, h, &out->color);
       gl_util::CheckError(g, "colour pass");
+    } else {
+      out->color.clear();
     }
 
     if (request.depth || request.triangle_id || request.normal) {
@@ -190,12 +208,13 @@ struct Renderer::Impl {
       g.ClearBufferfv(GL_COLOR, 1, zero_depth);
       g.Clear(GL_DEPTH_BUFFER_BIT);
       g.UseProgram(attribute_program);
-      g.UniformMatrix4fv(g.GetUniformLocation(attribute_program, "model_view"), 1, GL_FALSE, model_view.data());
-      g.UniformMatrix4fv(g.GetUniformLocation(attribute_program, "projection"), 1, GL_FALSE, projection.data());
+      g.UniformMatrix4fv(attribute_uniforms.model_view, 1, GL_FALSE, model_view.data());
+      g.UniformMatrix4fv(attribute_uniforms.projection, 1, GL_FALSE, projection.data());
       g.DrawElements(GL_TRIANGLES, scene->num_triangles() * 3, GL_UNSIGNED_INT, nullptr);
       g.PixelStorei(GL_PACK_ALIGNMENT, 4);
       const size_t n = static_cast<size_t>(w) * h;
-      std::vector<uint32_t> ids(n);
+      std::vector<uint32_t>& ids = request.triangle_id ? out->triangle_id : id_scratch;
+      ids.resize(n);
       g.ReadBuffer(GL_COLOR_ATTACHMENT0);
       g.ReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_INT, ids.data());
       for (uint32_t& id : ids) {
@@ -216,9 +235,11 @@ struct Renderer::Impl {
           out->normal[3 * i + 2] = normal.z();
         }
       }
-      if (request.triangle_id) out->triangle_id = std::move(ids);
       gl_util::CheckError(g, "attribute pass");
     }
+    if (!request.triangle_id) out->triangle_id.clear();
+    if (!request.depth) out->depth.clear();
+    if (!request.normal) out->normal.clear();
     g.BindFramebuffer(GL_FRAMEBUFFER, 0);
     g.BindVertexArray(0);
     g.UseProgram(0);
@@ -286,6 +307,19 @@ Renderer::Renderer(const Mesh& mesh, const RenderOptions& options) : impl_(std::
   impl_->max_renderbuffer = std::min({impl_->max_renderbuffer, max_viewport[0], max_viewport[1]});
   impl_->color_program = gl_util::CreateProgram(g, shaders::kColorVertex, shaders::kColorFragment);
   impl_->attribute_program = gl_util::CreateProgram(g, shaders::kAttributeVertex, shaders::kAttributeFragment);
+  const GLuint color = impl_->color_program, attribute = impl_->attribute_program;
+  impl_->color_uniforms = {g.GetUniformLocation(color, "model_view"), g.GetUniformLocation(color, "projection"),
+                           g.GetUniformLocation(color, "sun_in_view"), g.GetUniformLocation(color, "orthographic"),
+                           g.GetUniformLocation(color, "has_texture"), g.GetUniformLocation(color, "diffuse_color")};
+  impl_->attribute_uniforms = {g.GetUniformLocation(attribute, "model_view"),
+                               g.GetUniformLocation(attribute, "projection")};
+  g.UseProgram(color);
+  g.Uniform1f(g.GetUniformLocation(color, "ambient"), static_cast<float>(options.ambient));
+  g.Uniform1i(g.GetUniformLocation(color, "shading"), options.shading ? 1 : 0);
+  g.Uniform1i(g.GetUniformLocation(color, "diffuse_texture"), 0);
+  g.UseProgram(0);
+  const Eigen::Vector3f& bg = options.background_rgb;
+  impl_->clear_linear = Eigen::Vector3f(SrgbToLinear(bg.x()), SrgbToLinear(bg.y()), SrgbToLinear(bg.z()));
   impl_->scene = std::make_unique<GlScene>(g, impl_->mesh);
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = -lo;
   for (const Eigen::Vector3f& p : mesh.positions) {
@@ -302,12 +336,19 @@ Renderer::~Renderer() = default;
 
 RenderedImage Renderer::Render(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
                                const RenderRequest& request) const {
+  RenderedImage image;
+  Render(camera, world_from_camera, request, &image);
+  return image;
+}
+
+void Renderer::Render(const Camera& camera, const Eigen::Isometry3d& world_from_camera, const RenderRequest& request,
+                      RenderedImage* image) const {
+  NOOK_CHECK(image != nullptr) << "Render needs an output image";
   camera.Validate();
   impl_->context->MakeCurrent();
   if (camera.distortion.IsZero()) {
-    RenderedImage image;
-    impl_->RenderPinhole(camera, world_from_camera, request, &image);
-    return image;
+    impl_->RenderPinhole(camera, world_from_camera, request, image);
+    return;
   }
   Camera pinhole = CoveringPinhole(camera, 3.0);
   const double megapixels = 1e-6 * pinhole.width_px * pinhole.height_px;
@@ -316,7 +357,7 @@ RenderedImage Renderer::Render(const Camera& camera, const Eigen::Isometry3d& wo
   }
   RenderedImage pinhole_image;
   impl_->RenderPinhole(pinhole, world_from_camera, request, &pinhole_image);
-  return Distort(pinhole_image, pinhole, camera);
+  *image = Distort(pinhole_image, pinhole, camera);
 }
 
 OrthographicView OrthographicView::TopDown(double x0, double y0, double x1, double y1, double z,

@@ -79,6 +79,10 @@ class Renderer {
   // OpenCV camera axes). Throws nook::Error on GL failure or when the size exceeds GL limits.
   RenderedImage Render(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
                        const RenderRequest& request = {}) const;
+  // The same into `image`, reusing its buffers: a loop over many photos of one size allocates and
+  // touches its pixel memory once (20 MP is 60 MB of RGB). Outputs not requested come back empty.
+  void Render(const Camera& camera, const Eigen::Isometry3d& world_from_camera, const RenderRequest& request,
+              RenderedImage* image) const;
 
   // Renders an orthographic view (the same passes and outputs as Render). Throws nook::Error when
   // the size exceeds GL limits (tile larger outputs).

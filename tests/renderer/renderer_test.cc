@@ -239,6 +239,37 @@ TEST_P(RendererTest, BackgroundWhereNothingIsAndNormalsFromIds) {
   EXPECT_EQ(image.color.size(), static_cast<size_t>(image.width) * image.height * 3);
 }
 
+TEST_P(RendererTest, ReusedImageMatchesFreshRenders) {
+  // One RenderedImage through changing views and requests: every frame equals a fresh render, and
+  // outputs not requested come back empty.
+  CREATE_OR_SKIP(renderer, MakeWallWithMarkers(Eigen::Vector3d::Zero(), kMarkers));
+  const Camera camera = TestCamera();
+  RenderRequest all;
+  all.depth = all.triangle_id = all.normal = true;
+  const RenderRequest color_only;
+  RenderRequest depth_only;
+  depth_only.color = false;
+  depth_only.depth = true;
+  RenderedImage reused;
+  for (const auto& [pose, request] : {std::pair{CameraPose{{0.3, -0.2, 5.1}, 0.0, 0.0}, all},
+                                      std::pair{CameraPose{{2, -4, 6}, 10.0, 5.0}, color_only},
+                                      std::pair{CameraPose{{-1, -3, 4}, 350.0, -5.0}, depth_only},
+                                      std::pair{CameraPose{{0, 0, 9}, 0.0, 20.0}, all}}) {
+    renderer->Render(camera, WorldFromCamera(pose), request, &reused);
+    const RenderedImage fresh = renderer->Render(camera, WorldFromCamera(pose), request);
+    EXPECT_EQ(reused.width, camera.width_px);
+    EXPECT_EQ(reused.height, camera.height_px);
+    EXPECT_EQ(reused.color, fresh.color);
+    EXPECT_EQ(reused.depth, fresh.depth);
+    EXPECT_EQ(reused.triangle_id, fresh.triangle_id);
+    EXPECT_EQ(reused.normal, fresh.normal);
+    EXPECT_EQ(reused.color.empty(), !request.color);
+    EXPECT_EQ(reused.depth.empty(), !request.depth);
+    EXPECT_EQ(reused.triangle_id.empty(), !request.triangle_id);
+    EXPECT_EQ(reused.normal.empty(), !request.normal);
+  }
+}
+
 std::vector<RenderBackend> Backends() { return {RenderBackend::kOsmesa, RenderBackend::kEgl}; }
 
 INSTANTIATE_TEST_SUITE_P(Backends, RendererTest, ::testing::ValuesIn(Backends()),
