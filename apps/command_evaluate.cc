@@ -13,6 +13,7 @@
 #include "core/mesh_io.h"
 #include "core/plan.h"
 #include "evaluation/evaluate.h"
+#include "evaluation/exposure.h"
 
 namespace nook::cli {
 namespace {
@@ -102,7 +103,7 @@ Command MakeEvaluateCommand() {
             const auto start = std::chrono::steady_clock::now();
             const Mesh mesh = LoadMesh(plan.proxy.path, {plan.proxy.up, plan.proxy.unit_scale});
             const evaluation::EvaluateOptions resolved = evaluation::ResolveOptions(plan, options);
-            const evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, resolved.spec.samples_per_m2);
+            evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, resolved.spec.samples_per_m2);
             evaluation::ObservationLog log;
             if (!merge_dirs.empty()) {
               std::vector<std::filesystem::path> dirs(merge_dirs.begin(), merge_dirs.end());
@@ -110,6 +111,7 @@ Command MakeEvaluateCommand() {
             } else {
               const RayCaster caster(mesh);
               log = evaluation::ObserveViews(plan, caster, model, resolved);
+              if (shard.empty()) model.exposed = evaluation::ExposedFractions(model, caster);
             }
             const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             if (!shard.empty()) {

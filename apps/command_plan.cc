@@ -29,8 +29,13 @@ Command MakePlanCommand() {
             std::string out_dir;
             app.add_option("mission", mission_path, "mission JSON file")->required();
             app.add_option("--out", out_dir, "output folder (plan.json is written there)")->required();
+            planner::PlannerOptions options;
+            bool no_gap_filling = false;
+            app.add_flag("--no-gap-filling", no_gap_filling,
+                         "only the strips of the objects: no shots for what they leave uncovered");
             AddLogOptions(app);
             if (!ParseArguments(app, args)) return 0;
+            options.gap_filling.enabled = !no_gap_filling;
 
             const auto start = std::chrono::steady_clock::now();
             const Mission mission = LoadMission(mission_path);
@@ -39,7 +44,7 @@ Command MakePlanCommand() {
             Plan plan;
             {
               ProgressReporter progress("objects planned", static_cast<int64_t>(mission.objects.size()));
-              plan = planner::PlanMission(mission, mesh, caster, {}, &progress);
+              plan = planner::PlanMission(mission, mesh, caster, options, &progress);
             }
             const planner::PathSummary path = planner::BuildFlightPath(mission, caster, &plan);
             CreateDirectories(out_dir);

@@ -11,6 +11,8 @@
 
 #include "core/error.h"
 #include "core/logging.h"
+#include "core/orientation.h"
+#include "core/ray_caster.h"
 
 namespace nook {
 namespace fs = std::filesystem;
@@ -238,6 +240,14 @@ Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
   mesh.positions.reserve(collector.positions.size());
   for (const Eigen::Vector3d& p : collector.positions) mesh.positions.push_back((p - mesh.origin_m).cast<float>());
   mesh.Validate();
+  if (options.orient_outward) {
+    const RayCaster caster(mesh);
+    const OrientationReport oriented = OrientFacesOutward(&mesh, caster);
+    if (oriented.flipped > 0) {
+      NOOK_LOG(kInfo) << path.filename().string() << ": " << oriented.flipped << " faces ("
+                      << std::round(oriented.flipped_area_m2 * 10) / 10 << " m2) were wound inwards; turned round";
+    }
+  }
   return mesh;
 }
 

@@ -10,13 +10,17 @@ namespace nook {
 struct MeshLoadOptions {
   char up = 'z';            // the file's up axis: 'z' (kept) or 'y' (rotated to Z up: (x,y,z) -> (x,-z,y))
   double unit_scale = 1.0;  // file units -> metres, applied after the axis change
+  // Turn round faces wound inwards (core/orientation.h): their front side is closed, their back
+  // side open to the outside.
+  bool orient_outward = true;
 };
 
 // Loads every triangle of every mesh in the file, applying node transforms, `up` and
 // `unit_scale`. Groups: the name of the node holding each mesh (OBJ `g`/`o`), else the mesh name.
 // Texture paths are resolved against the model's folder (names with spaces kept whole);
 // Material::diffuse_texture_found says whether the file exists. Points and lines are skipped.
-// The origin is the bounding-box centre rounded to whole metres.
+// The origin is the bounding-box centre rounded to whole metres. Faces wound inwards are turned
+// round unless options.orient_outward is false (the count is logged).
 // Throws nook::InputError naming the file when it is missing, unreadable, in a format or version
 // assimp cannot read (e.g. IFC4), or holds no triangles.
 Mesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& options = {});

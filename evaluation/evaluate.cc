@@ -9,6 +9,7 @@
 #include "core/logging.h"
 #include "core/progress.h"
 #include "evaluation/compare.h"
+#include "evaluation/exposure.h"
 #include "evaluation/report_html.h"
 #include "evaluation/writers.h"
 
@@ -109,6 +110,13 @@ Evaluation EvaluateObservations(const Plan& plan, const Mesh& mesh, const Surfac
   evaluation.areas_m2.resize(model.frames.size());
   for (const TriangleFrame& f : model.frames) evaluation.areas_m2[f.triangle] = f.area_m2;
   evaluation.target = SelectTargetSurface(mesh, objects, plan, options.selection, options.target_rules);
+  if (model.exposed.empty()) {
+    const RayCaster caster(mesh);
+    ExcludeUnexposed(ExposedFractions(model, caster), options.visibility.min_visible_fraction, evaluation.areas_m2,
+                     &evaluation.target);
+  } else {
+    ExcludeUnexposed(model.exposed, options.visibility.min_visible_fraction, evaluation.areas_m2, &evaluation.target);
+  }
   evaluation.mission = ComputeMissionMetrics(mesh, evaluation.areas_m2, evaluation.triangles, evaluation.target,
                                              criteria.target_gsd_m);
   evaluation.views = log.views;
@@ -130,8 +138,9 @@ Evaluation EvaluatePlan(const Plan& plan, const Mesh& mesh, const std::vector<Ph
   input.Validate();
   NOOK_CHECK(input.shard_count == 1) << "EvaluatePlan evaluates every view; use ObserveViews for shards";
   const EvaluateOptions options = ResolveOptions(plan, input);
-  const SurfaceModel model = BuildSurfaceModel(mesh, options.spec.samples_per_m2);
+  SurfaceModel model = BuildSurfaceModel(mesh, options.spec.samples_per_m2);
   const RayCaster caster(mesh);
+  model.exposed = ExposedFractions(model, caster);
   const ObservationLog log = ObserveViews(plan, caster, model, options);
   return EvaluateObservations(plan, mesh, model, log, objects, options);
 }

@@ -51,6 +51,8 @@ struct SurfaceModel {
   std::vector<int> slot;              // per mesh triangle: its index in frames
   TriangleClusters clusters;
   int64_t total_samples = 0;
+  // Per mesh triangle: the exposed fraction of its samples (exposure.h); empty until computed.
+  std::vector<float> exposed;
   int NumTriangles() const { return static_cast<int>(frames.size()); }
   const TriangleFrame& Frame(int triangle) const { return frames[slot[triangle]]; }
 };

@@ -169,7 +169,8 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
       std::vector<Aim> aims;
       const double fraction = options.aim_radius_fraction;
       for (const Strip& strip : plan.strips) {
-        if (strip.object != spec.index) continue;
+        // Fill shots (planner/gap_filling.h) serve the target; they must not widen it.
+        if (strip.object != spec.index || strip.kind == "fill") continue;
         for (const Viewpoint& v : strip.viewpoints) {
           const double distance = v.distance_m > 0 ? v.distance_m : (v.target_m - v.position_m).norm();
           aims.push_back({v.target_m, v.position_m, fraction * plan.camera.FootprintAtDistance(distance).minCoeff(), true});

@@ -411,7 +411,9 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
     repairs.push_back({{"strip", r.strip}, {"status", r.status}, {"problem", r.problem}, {"points_moved", r.points_moved},
                        {"lift_m", r.lift_m}, {"max_gsd_m", r.max_gsd_m}});
   }
-  plan->stats = summary.total.ToJson();
+  // What the planner recorded (objects, gap filling) stays; the flight statistics are replaced.
+  const nlohmann::json total = summary.total.ToJson();
+  for (const auto& [key, value] : total.items()) plan->stats[key] = value;
   plan->stats["takeoff_m"] = {summary.takeoff_m.x(), summary.takeoff_m.y(), summary.takeoff_m.z()};
   plan->stats["strips_flown"] = summary.strips_flown;
   plan->stats["strips_rejected"] = summary.strips_rejected;

@@ -223,9 +223,9 @@ Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& cast
       pending.push_back(std::move(entry));
     }
     for (const std::string& warning : resolved[o].warnings) plan.warnings.push_back({static_cast<int>(o), warning});
-    if (object.convergent.corners || object.convergent.eaves) {
-      plan.warnings.push_back({static_cast<int>(o), "convergent.corners / convergent.eaves are not implemented yet: "
-                                                    "no automatic corner or eave shots were added"});
+    if ((object.convergent.corners || object.convergent.eaves) && !options.gap_filling.enabled) {
+      plan.warnings.push_back({static_cast<int>(o), "convergent.corners / convergent.eaves come from gap filling, "
+                                                    "which is switched off: no corner or eave shots were added"});
     }
   }
 
@@ -352,6 +352,23 @@ Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& cast
       plan.warnings.push_back({strip.object, message.str()});
     }
     if (!strip.viewpoints.empty()) plan.strips.push_back(std::move(strip));
+  }
+
+  // Gap filling: shots for what the strips leave uncovered (corners, eaves, hips), measured with
+  // the evaluation's rule.
+  if (options.gap_filling.enabled) {
+    const GapFillingReport filled = FillCoverageGaps(mission, mesh, caster, options.gap_filling, &plan);
+    plan.stats["gap_filling"] = {{"coverage_before", Round6(filled.coverage_before)},
+                                 {"coverage_after", Round6(filled.coverage_after)},
+                                 {"target_area_m2", Round6(filled.target_area_m2)},
+                                 {"viewpoints_added", filled.viewpoints_added},
+                                 {"rounds", filled.rounds},
+                                 {"candidates", filled.candidates_tried}};
+    if (filled.viewpoints_added > 0) {
+      NOOK_LOG(kInfo) << "gap filling: " << filled.viewpoints_added << " viewpoints added, target coverage "
+                      << Round6(100 * filled.coverage_before) << " % -> " << Round6(100 * filled.coverage_after)
+                      << " %";
+    }
   }
 
   // objects[]: counts and what each object resolved to.

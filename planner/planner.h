@@ -21,6 +21,7 @@
 #include "core/plan.h"
 #include "core/progress.h"
 #include "core/ray_caster.h"
+#include "planner/gap_filling.h"
 
 namespace nook::planner {
 
@@ -49,6 +50,9 @@ struct PlannerOptions {
   // Viewpoints must see their target (an occlusion ray from target to camera), not just keep the
   // clearance: a camera inside a neighbouring building is otherwise undetected.
   bool require_line_of_sight = true;
+  // After the strips: single viewpoints where the evaluation finds the target still uncovered
+  // (corners, eaves, hips, recesses; planner/gap_filling.h).
+  GapFillingOptions gap_filling;
 
   // Throws nook::InputError naming the option and the violated constraint.
   void Check() const;

@@ -369,8 +369,12 @@ void CheckFacades(const fs::path& model, double gsd) {
     std::printf("%s %s: facing %.1f deg, offset %.2f m, %.1f m2, %.2f x %.2f m -> %d x %d px\n",
                 model.stem().c_str(), image.name.c_str(), planes[i].facing_deg, planes[i].normal.dot(planes[i].point_m),
                 planes[i].area_m2, width_m, height_m, image.width_px, image.height_px);
-    EXPECT_LE(std::abs(image.width_px - width_m / gsd), 1.0) << image.name;
-    EXPECT_LE(std::abs(image.height_px - height_m / gsd), 1.0) << image.name;
+    // The extent snaps outwards to the pixel grid (so the geotransform holds exactly): each side
+    // holds metres / gsd pixels, plus less than one at each end.
+    EXPECT_GE(image.width_px, width_m / gsd - 1e-6) << image.name;
+    EXPECT_LT(image.width_px, width_m / gsd + 2.0) << image.name;
+    EXPECT_GE(image.height_px, height_m / gsd - 1e-6) << image.name;
+    EXPECT_LT(image.height_px, height_m / gsd + 2.0) << image.name;
     const cv::Mat png = cv::imread(image.image.string(), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(png.cols, image.width_px);
     ASSERT_EQ(png.rows, image.height_px);

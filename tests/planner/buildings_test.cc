@@ -2,9 +2,10 @@
 // `footprint_m: "auto"` (and `auto`), and `auto` extraction on the Delft LoD1 buildings. Every
 // viewpoint keeps the clearance; the facades are seen by >= 2 viewpoints at <= 1.25 x the GSD.
 //
-// The real-data coverage floors below are regression floors at the measured level, NOT the issue's
-// goal (>= 95 % facade coverage): recessed LoD3 walls behind the outline and Delft's street canyons
-// are not covered yet (see the planner README section / the lead's report).
+// GSD as formats.md defines it (sqrt(A_world / A_image_px), planner_test_util.h); the stricter
+// worst-direction figure is printed beside it. The Ingolstadt walls are more than half wound
+// inwards in the source; LoadMesh turns them round (core/orientation.h), and gap filling
+// (planner/gap_filling.h) adds the shots that the strips leave out.
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -88,23 +89,30 @@ TEST_P(IngolstadtTest, FootprintAutoKeepsClearanceAndCoversTheFacades) {
   constexpr double kGsd = 0.005;
   const double free_m = 2 * 3.0 + 0.5;  // a camera keeping the default clearance from both walls
   const std::vector<int> facades = PhotographableFacades(mesh, caster, free_m);
+  // The goal is 97 %. House 4018267 reaches 95.7 %: about 30 m2 of its walls are free
+  // along their normal (so this test counts them) but outside the evaluation's target (its
+  // exposure test finds no open direction over most of their samples' hemisphere), so gap filling
+  // does not aim at them.
+  const double goal = GetParam() == "4018267" ? 0.95 : 0.97;
   struct Case {
     const char* label;
     json object;
-    double floor;  // measured 40-49 % (body) and 70-98 % (auto) at this commit
   };
-  for (const Case& c : {Case{"body, footprint auto", {{"type", "body"}, {"footprint_m", "auto"}, {"top", true}}, 0.35},
-                        Case{"auto", {{"type", "auto"}}, 0.65}}) {
+  for (const Case& c : {Case{"body, footprint auto", {{"type", "body"}, {"footprint_m", "auto"}, {"top", true}}},
+                        Case{"auto", {{"type", "auto"}}}}) {
     const Mission mission = RealMission(testing::MakeTempDir("planner_ingolstadt"), obj, json::array({c.object}), kGsd);
     const Plan plan = planner::PlanMission(mission, mesh, caster);
     const double clearance = testing::MinClearance(plan, caster);
     const testing::CoverageResult coverage =
         testing::SeenCoverage(mesh, caster, facades, mission.camera, testing::PosesOf(plan), kGsd);
+    const testing::CoverageResult strict = testing::SeenCoverage(mesh, caster, facades, mission.camera,
+                                                                 testing::PosesOf(plan), kGsd, 1.25, 2, 4.0, nullptr, true);
     std::cout << "Ingolstadt " << GetParam() << " (" << c.label << "): " << plan.strips.size() << " strips, "
               << plan.NumViewpoints() << " viewpoints, min clearance " << clearance << " m, facades "
-              << coverage.area_m2 << " m2 seen: " << 100 * coverage.Fraction() << " %\n";
+              << coverage.area_m2 << " m2 seen: " << 100 * coverage.Fraction() << " % (worst-direction GSD: "
+              << 100 * strict.Fraction() << " %)\n";
     EXPECT_GE(clearance, mission.requirements.min_clearance_m) << c.label;
-    EXPECT_GE(coverage.Fraction(), c.floor) << c.label;
+    EXPECT_GE(coverage.Fraction(), goal) << c.label;
   }
 }
 
@@ -129,7 +137,7 @@ TEST(Delft, AutoExtractionCoversTheFacades) {
             << " viewpoints, min clearance " << clearance << " m, facades " << coverage.area_m2
             << " m2 seen: " << 100 * coverage.Fraction() << " %, " << plan.warnings.size() << " warnings\n";
   EXPECT_GE(clearance, mission.requirements.min_clearance_m);
-  EXPECT_GE(coverage.Fraction(), 0.55);  // measured 62.6 %; the goal is 95 %
+  EXPECT_GE(coverage.Fraction(), 0.75);  // measured 77.2 %; the goal of 95 % is not met yet
 }
 
 }  // namespace

@@ -1,10 +1,11 @@
 // Shared helpers of the planner tests: synthetic proxies written as OBJ, missions around them, and
 // the coverage check "seen by >= 2 viewpoints at <= 1.25 x the target GSD".
 //
-// Effective GSD of a surface sample in a view: the largest ground distance one pixel spans there,
-// 1 / sigma_min of the local Jacobian of the pinhole projection restricted to the surface's tangent
-// plane (exact for the undistorted pinhole: d / f_px for a facing plane at depth d, growing with
-// obliquity). Seen: in front, inside the image (Camera::Project), facing the camera, and no
+// Effective GSD of a surface sample in a view, as formats.md defines it for the whole project:
+// sqrt(A_world / A_image_px) = 1 / sqrt(sigma_1 sigma_2) of the local Jacobian of the pinhole
+// projection restricted to the surface's tangent plane (d / f_px for a facing plane at depth d,
+// growing like 1 / sqrt(cos) with obliquity). `worst_direction` gives the stricter 1 / sigma_min,
+// the largest distance one pixel spans, reported beside it. Seen: in front, inside the image (Camera::Project), facing the camera, and no
 // triangle between the sample (lifted 5 mm along its normal) and the camera (RayCaster).
 #pragma once
 
@@ -124,7 +125,7 @@ inline std::vector<CameraPose> PosesOf(const Plan& plan) {
 // Largest surface distance one pixel spans at `point` (unit `normal`) seen from `pose`; infinity
 // behind the camera.
 inline double EffectiveGsd(const Camera& camera, const Eigen::Isometry3d& world_from_camera,
-                           const Eigen::Vector3d& point, const Eigen::Vector3d& normal) {
+                           const Eigen::Vector3d& point, const Eigen::Vector3d& normal, bool worst_direction = false) {
   const Eigen::Matrix3d camera_from_world = world_from_camera.linear().transpose();
   const Eigen::Vector3d p = camera_from_world * (point - world_from_camera.translation());
   if (p.z() <= 0) return std::numeric_limits<double>::infinity();
@@ -138,7 +139,9 @@ inline double EffectiveGsd(const Camera& camera, const Eigen::Isometry3d& world_
   tangents << t1, t2;
   const Eigen::Matrix2d jacobian = projection * tangents;
   const Eigen::Vector2d singular = Eigen::JacobiSVD<Eigen::Matrix2d>(jacobian).singularValues();
-  return singular.minCoeff() > 0 ? 1.0 / singular.minCoeff() : std::numeric_limits<double>::infinity();
+  if (singular.minCoeff() <= 0) return std::numeric_limits<double>::infinity();
+  // formats.md: sqrt(A_world / A_image_px) = 1 / sqrt(sigma_1 sigma_2); the worst direction is 1 / sigma_min.
+  return worst_direction ? 1.0 / singular.minCoeff() : 1.0 / std::sqrt(singular(0) * singular(1));
 }
 
 struct CoverageResult {
@@ -153,7 +156,7 @@ struct CoverageResult {
 inline CoverageResult SeenCoverage(const Mesh& mesh, const RayCaster& caster, const std::vector<int>& triangles,
                                    const Camera& camera, const std::vector<CameraPose>& poses, double gsd_m,
                                    double gsd_tolerance = 1.25, int min_views = 2, double samples_per_m2 = 4.0,
-                                   std::vector<Eigen::Vector3d>* uncovered = nullptr) {
+                                   std::vector<Eigen::Vector3d>* uncovered = nullptr, bool worst_direction = false) {
   struct Sample {
     Eigen::Vector3d point, normal;
     double weight;
@@ -192,7 +195,7 @@ inline CoverageResult SeenCoverage(const Mesh& mesh, const RayCaster& caster, co
       if (distance > max_range || to_camera.dot(sample.normal) <= 0) continue;
       const Eigen::Vector3d in_camera = frame.linear().transpose() * (sample.point - frame.translation());
       if (in_camera.z() <= 0 || !camera.InImage(camera.Project(in_camera))) continue;
-      if (EffectiveGsd(camera, frame, sample.point, sample.normal) > max_gsd) continue;
+      if (EffectiveGsd(camera, frame, sample.point, sample.normal, worst_direction) > max_gsd) continue;
       const Eigen::Vector3d origin = sample.point + sample.normal * 0.005;
       rays.push_back({origin, frame.translation() - origin, 0.0, 1.0 - 1e-4});
       ray_sample.push_back(static_cast<int>(s));

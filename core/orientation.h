@@ -1,0 +1,27 @@
+// Outward orientation of faces. Real proxies are often wound inconsistently: in the Ingolstadt
+// LoD3 houses more than half of the WallSurface area has its polygons running the wrong way round,
+// so their normals point into the building. Every stage reads the front side from the winding
+// (the planner's IN_i, the evaluation's front-facing test, shading), so such a wall would be
+// planned from inside and never count as seen.
+//
+// A face is turned round when no point of its front side is open to the outside while its back
+// side is: from a few points on the face, rays over the hemisphere of each side (a Fibonacci
+// sphere) either all hit the model or some escape. Faces open on both sides (a free-standing
+// wall, the ground) and faces closed on both sides (inside a solid) keep their winding.
+#pragma once
+
+#include "core/mesh.h"
+#include "core/ray_caster.h"
+
+namespace nook {
+
+struct OrientationReport {
+  int flipped = 0;
+  double flipped_area_m2 = 0.0;
+};
+
+// Reverses the winding of the faces described above, in place. `caster` must be built on `mesh`
+// (winding does not change the BVH, so it stays valid). Vertex normals are left as they are.
+OrientationReport OrientFacesOutward(Mesh* mesh, const RayCaster& caster);
+
+}  // namespace nook

@@ -1,0 +1,86 @@
+#include "evaluation/exposure.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+
+namespace nook::evaluation {
+namespace {
+
+// Evenly spread unit directions (golden-angle spiral).
+std::vector<Eigen::Vector3d> SphereDirections(int count) {
+  std::vector<Eigen::Vector3d> directions;
+  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < count; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / count;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
+  }
+  return directions;
+}
+
+}  // namespace
+
+std::vector<float> ExposedFractions(const SurfaceModel& model, const RayCaster& caster, const ExposureOptions& options) {
+  const std::vector<Eigen::Vector3d> sphere = SphereDirections(options.sphere_directions);
+  int triangles = 0;
+  for (const TriangleFrame& f : model.frames) triangles = std::max(triangles, f.triangle + 1);
+  std::vector<float> exposed(triangles, 1.0f);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, model.frames.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
+    std::vector<Eigen::Vector3d> hemisphere;
+    for (size_t i = range.begin(); i != range.end(); ++i) {
+      const TriangleFrame& f = model.frames[i];
+      if (!(f.area_m2 > 0)) continue;
+      hemisphere.clear();
+      for (const Eigen::Vector3d& d : sphere) {
+        if (d.dot(f.normal) >= options.min_cos_normal) hemisphere.push_back(d);
+      }
+      const int k = f.samples_per_side, samples = k * k;
+      int open = 0;
+      for (int j = 0; j < samples; ++j) {
+        const Eigen::Vector2d b = SampleBarycentric(k, j);
+        const Eigen::Vector3d x = f.a_m + b.x() * f.edge1_m + b.y() * f.edge2_m + options.offset_m * f.normal;
+        for (const Eigen::Vector3d& d : hemisphere) {
+          if (!caster.Occluded({x, d, 0.0, std::numeric_limits<double>::infinity()})) {
+            ++open;
+            break;
+          }
+        }
+      }
+      exposed[f.triangle] = static_cast<float>(open) / samples;
+    }
+  });
+  return exposed;
+}
+
+void ExcludeUnexposed(const std::vector<float>& exposed, double min_fraction, const std::vector<double>& areas_m2,
+                      TargetSurface* target) {
+  auto unexposed = [&](int t) { return t < static_cast<int>(exposed.size()) && exposed[t] < min_fraction - 1e-6; };
+  int removed = 0;
+  double removed_area = 0.0;
+  for (size_t t = 0; t < target->mask.size(); ++t) {
+    if (target->mask[t] && unexposed(static_cast<int>(t))) {
+      target->mask[t] = 0;
+      ++removed;
+      removed_area += areas_m2[t];
+    }
+  }
+  for (ObjectTarget& object : target->objects) {
+    std::vector<int> triangles, face;
+    for (size_t i = 0; i < object.triangles.size(); ++i) {
+      if (unexposed(object.triangles[i])) continue;
+      triangles.push_back(object.triangles[i]);
+      if (i < object.face.size()) face.push_back(object.face[i]);
+    }
+    object.triangles = std::move(triangles);
+    object.face = std::move(face);
+  }
+  target->rule_json["unexposed"] = {
+      {"rule", "triangles with less than min_visible_fraction of their samples open to the outside (no camera can "
+               "see them) are not target"},
+      {"triangles", removed},
+      {"area_m2", removed_area}};
+}
+
+}  // namespace nook::evaluation

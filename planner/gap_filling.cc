@@ -1,0 +1,384 @@
+#include "planner/gap_filling.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <queue>
+#include <string>
+
+#include "core/error.h"
+#include "core/logging.h"
+#include "core/pose.h"
+#include "evaluation/evaluate.h"
+#include "evaluation/exposure.h"
+#include "planner/flight_path.h"
+#include "planner/safety.h"
+
+namespace nook::planner {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+double DegToRad(double deg) { return deg * kPi / 180.0; }
+
+// What a triangle has so far: the directions (triangle -> camera) of the views that see it at the
+// GSD limit. Capped: beyond a handful the parallax test is long settled.
+constexpr size_t kMaxDirections = 8;
+
+struct TriangleState {
+  std::vector<Eigen::Vector3f> directions;
+};
+
+// How far a triangle is towards covered, 0..1: each view at the GSD counts 1 / min_views; views
+// enough but too little parallax stop just short of 1.
+double Progress(const TriangleState& state, int min_views, double min_cos_parallax) {
+  const int count = static_cast<int>(state.directions.size());
+  if (count == 0) return 0.0;
+  if (count < min_views) return static_cast<double>(count) / min_views;
+  if (min_views <= 1) return 1.0;
+  for (size_t i = 0; i < state.directions.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (state.directions[i].dot(state.directions[j]) <= min_cos_parallax) return 1.0;
+    }
+  }
+  return (min_views - 0.5) / min_views;
+}
+
+void AddDirection(TriangleState* state, const Eigen::Vector3f& direction) {
+  if (state->directions.size() < kMaxDirections) state->directions.push_back(direction);
+}
+
+struct Patch {
+  int object = -1;               // the object whose target holds the seed triangle
+  Eigen::Vector3d aim_m;         // a triangle centroid of the patch near its area centre
+  Eigen::Vector3d normal;        // area-weighted mean normal (unit)
+};
+
+struct Candidate {
+  Viewpoint viewpoint;
+  int object = -1;
+  std::vector<std::pair<uint32_t, Eigen::Vector3f>> gains;  // uncovered target triangle, direction
+};
+
+// Orthonormal tangents of `n`: t1 horizontal where n is not vertical.
+void Tangents(const Eigen::Vector3d& n, Eigen::Vector3d* t1, Eigen::Vector3d* t2) {
+  Eigen::Vector3d t = Eigen::Vector3d::UnitZ().cross(n);
+  if (t.norm() < 0.1) t = Eigen::Vector3d::UnitX().cross(n);
+  *t1 = t.normalized();
+  *t2 = n.cross(*t1).normalized();
+}
+
+class GapFiller {
+ public:
+  GapFiller(const Mission& mission, const Mesh& mesh, const RayCaster& caster, const GapFillingOptions& options,
+            Plan* plan)
+      : mission_(mission),
+        mesh_(mesh),
+        caster_(caster),
+        options_(options),
+        plan_(plan),
+        safety_(caster, mission.flight, mission.requirements.min_clearance_m,
+                mission.flight.takeoff_m ? *mission.flight.takeoff_m : DefaultTakeoff(mission, caster)) {
+    const evaluation::PlanMission plan_mission = evaluation::MissionFromPlan(*plan);
+    objects_ = plan_mission.objects.empty() ? mission.objects : plan_mission.objects;
+    evaluation::EvaluateOptions options_in;
+    options_in.spec = mission.evaluation;
+    options_in.show_progress = false;
+    eval_options_ = evaluation::ResolveOptions(*plan, options_in);
+    report_visible_fraction_ = eval_options_.visibility.min_visible_fraction;
+    eval_options_.visibility.min_visible_fraction =
+        std::max(eval_options_.visibility.min_visible_fraction, options.min_visible_fraction);
+    model_ = evaluation::BuildSurfaceModel(mesh, eval_options_.spec.samples_per_m2);
+    model_.exposed = evaluation::ExposedFractions(model_, caster);
+  }
+
+  GapFillingReport Run() {
+    GapFillingReport report;
+    evaluation::ObservationLog log = evaluation::ObserveViews(*plan_, caster_, model_, eval_options_);
+    evaluation::Evaluation current = Evaluate(log);
+    report.coverage_before = current.mission.target.Fraction();
+    report.target_area_m2 = current.mission.target.target_area_m2;
+    report.coverage_after = report.coverage_before;
+    if (report.target_area_m2 <= 0 || plan_->NumViewpoints() == 0) return report;
+    const int budget = std::max(24, static_cast<int>(options_.max_added_fraction * plan_->NumViewpoints()));
+    const double min_gain = std::max(options_.min_gain_m2, options_.min_gain_fraction * report.target_area_m2);
+
+    for (int round = 0; round < options_.max_rounds && report.viewpoints_added < budget; ++round) {
+      InitialiseState(current, log);
+      const std::vector<Patch> patches = FindPatches(current);
+      if (patches.empty()) break;
+      std::vector<Candidate> candidates = MakeCandidates(patches);
+      report.candidates_tried += static_cast<int>(candidates.size());
+      const std::vector<int> chosen = ChooseGreedily(&candidates, budget - report.viewpoints_added, min_gain);
+      if (chosen.empty()) break;
+      const int first_view = plan_->NumViewpoints();
+      AppendFillStrips(candidates, chosen, round);
+      // Only the new views need tracing; their indices follow the old ones in Viewpoints() order.
+      evaluation::VisibilityEvaluator evaluator(caster_, model_, plan_->camera, eval_options_.visibility);
+      const std::vector<const Viewpoint*> views = plan_->Viewpoints();
+      for (int v = first_view; v < static_cast<int>(views.size()); ++v) {
+        evaluator.EvaluateView(views[v]->Pose(), static_cast<uint32_t>(v), &log);
+      }
+      log.views = static_cast<int>(views.size());
+      current = Evaluate(log);
+      report.viewpoints_added += static_cast<int>(chosen.size());
+      report.rounds = round + 1;
+      report.coverage_after = current.mission.target.Fraction();
+      NOOK_LOG(kDebug) << "gap filling round " << round + 1 << ": " << chosen.size() << " of " << candidates.size()
+                       << " candidates taken, coverage " << report.coverage_after;
+    }
+    return report;
+  }
+
+ private:
+  // Metrics of the observations (traced at the planning fraction); the target is the report's
+  // (unexposed triangles judged at its fraction).
+  evaluation::Evaluation Evaluate(const evaluation::ObservationLog& log) const {
+    evaluation::EvaluateOptions options = eval_options_;
+    options.visibility.min_visible_fraction = report_visible_fraction_;
+    return evaluation::EvaluateObservations(*plan_, mesh_, model_, log, objects_, options);
+  }
+
+  double GsdLimit(const evaluation::Evaluation& e) const {
+    return (1.0 + e.criteria.gsd_tolerance) * e.criteria.target_gsd_m;
+  }
+
+  // Target triangles not yet covered, and what every triangle has from the plan's views.
+  void InitialiseState(const evaluation::Evaluation& e, const evaluation::ObservationLog& log) {
+    const int n = mesh_.NumTriangles();
+    open_.assign(n, 0);
+    for (int t = 0; t < n; ++t) {
+      if (e.target.mask[t] && !e.triangles[t].covered() && e.areas_m2[t] > 0) open_[t] = 1;
+    }
+    state_.assign(n, TriangleState());
+    const std::vector<Eigen::Vector3d> centers = evaluation::ViewCenters(*plan_);
+    const double limit = GsdLimit(e);
+    for (const evaluation::Observation& o : log.observations) {
+      if (!open_[o.triangle] || o.gsd_m > limit) continue;
+      const Eigen::Vector3d to_camera = centers[o.view] - model_.Frame(o.triangle).centroid_m;
+      AddDirection(&state_[o.triangle], to_camera.normalized().cast<float>());
+    }
+    min_views_ = e.criteria.min_views;
+    min_cos_parallax_ = std::cos(DegToRad(e.criteria.min_parallax_deg));
+    gsd_limit_ = limit;
+    object_of_.assign(n, -1);
+    for (const evaluation::ObjectTarget& object : e.target.objects) {
+      for (int t : object.triangles) {
+        if (object_of_[t] < 0) object_of_[t] = object.object;
+      }
+    }
+  }
+
+  // Seeds in order of area (ties by index); a patch takes the open triangles near its seed whose
+  // normals agree with it.
+  std::vector<Patch> FindPatches(const evaluation::Evaluation& e) const {
+    std::vector<int> open;
+    for (int t = 0; t < mesh_.NumTriangles(); ++t) {
+      if (open_[t]) open.push_back(t);
+    }
+    std::stable_sort(open.begin(), open.end(), [&](int a, int b) { return e.areas_m2[a] > e.areas_m2[b]; });
+    const double radius = options_.patch_radius_fraction * mission_.camera.height_px * plan_->requirements.gsd_m;
+    const double min_cos = std::cos(DegToRad(options_.patch_max_angle_deg));
+    std::vector<uint8_t> taken(mesh_.NumTriangles(), 0);
+    std::vector<Patch> patches;
+    for (int seed : open) {
+      if (taken[seed]) continue;
+      if (static_cast<int>(patches.size()) >= options_.max_patches_per_round) break;
+      const evaluation::TriangleFrame& s = model_.Frame(seed);
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+      double area = 0.0;
+      std::vector<int> members;
+      for (int t : open) {
+        if (taken[t]) continue;
+        const evaluation::TriangleFrame& f = model_.Frame(t);
+        if ((f.centroid_m - s.centroid_m).norm() > radius || f.normal.dot(s.normal) < min_cos) continue;
+        members.push_back(t);
+        taken[t] = 1;
+        centre += e.areas_m2[t] * f.centroid_m;
+        normal += e.areas_m2[t] * f.normal;
+        area += e.areas_m2[t];
+      }
+      if (area <= 0 || normal.norm() < 1e-9) continue;
+      centre /= area;
+      Patch patch;
+      patch.object = object_of_[seed];
+      patch.normal = normal.normalized();
+      double best = std::numeric_limits<double>::infinity();
+      for (int t : members) {
+        const double distance = (model_.Frame(t).centroid_m - centre).squaredNorm();
+        if (distance < best) {
+          best = distance;
+          patch.aim_m = model_.Frame(t).centroid_m;
+        }
+      }
+      patches.push_back(patch);
+    }
+    return patches;
+  }
+
+  // Safe, seeing, gimbal-reachable viewpoints on cones about each patch normal, each scored by the
+  // open triangles it sees at the GSD limit.
+  std::vector<Candidate> MakeCandidates(const std::vector<Patch>& patches) {
+    const double d = plan_->stand_off_m > 0 ? plan_->stand_off_m : mission_.StandOffDistanceM();
+    const double clearance = mission_.requirements.min_clearance_m;
+    const double pitch_min = mission_.flight.gimbal_pitch_min_deg, pitch_max = mission_.flight.gimbal_pitch_max_deg;
+    std::vector<Candidate> candidates;
+    for (const Patch& patch : patches) {
+      Eigen::Vector3d t1, t2;
+      Tangents(patch.normal, &t1, &t2);
+      for (double tilt_deg : options_.tilts_deg) {
+        const double tilt = DegToRad(tilt_deg);
+        const int turns = tilt_deg == 0.0 ? 1 : options_.directions_per_tilt;
+        // A tilted view stretches a pixel's footprint by up to 1 / cos tilt across the tilt: stand
+        // nearer by that factor (so even the coarser direction keeps the GSD), with a little
+        // margin for off-axis pixels.
+        const double distance = 0.95 * d * std::cos(tilt);
+        for (int k = 0; k < turns; ++k) {
+          const double turn = 2.0 * kPi * k / turns;
+          const Eigen::Vector3d direction =
+              (std::cos(tilt) * patch.normal + std::sin(tilt) * (std::cos(turn) * t1 + std::sin(turn) * t2)).normalized();
+          for (double factor : {1.0, 0.75, 0.55}) {
+            const double range = distance * factor;
+            if (range < 1.05 * clearance) break;
+            Viewpoint v;
+            v.position_m = patch.aim_m + direction * range;
+            AimAt(&v, patch.aim_m);
+            v.target_m = patch.aim_m;
+            if (v.pitch_deg < pitch_min || v.pitch_deg > pitch_max) break;
+            if (!safety_.PointSafe(v.position_m, options_.safety_margin_m)) continue;
+            const double lead = 0.02;
+            if (caster_.Occluded({patch.aim_m + direction * lead, direction, 0.0, range - lead - 1e-3})) continue;
+            Candidate candidate;
+            candidate.viewpoint = v;
+            candidate.object = patch.object;
+            candidates.push_back(std::move(candidate));
+            break;
+          }
+        }
+      }
+    }
+    // Score: what each sees of the open triangles at the GSD limit.
+    evaluation::VisibilityEvaluator evaluator(caster_, model_, plan_->camera, eval_options_.visibility);
+    evaluation::ObservationLog log;
+    log.oblique_views.assign(model_.frames.size(), 0);
+    for (size_t c = 0; c < candidates.size(); ++c) {
+      log.observations.clear();
+      evaluator.EvaluateView(candidates[c].viewpoint.Pose(), static_cast<uint32_t>(c), &log);
+      for (const evaluation::Observation& o : log.observations) {
+        if (!open_[o.triangle] || o.gsd_m > gsd_limit_) continue;
+        const Eigen::Vector3d to_camera = candidates[c].viewpoint.position_m - model_.Frame(o.triangle).centroid_m;
+        candidates[c].gains.push_back({o.triangle, to_camera.normalized().cast<float>()});
+      }
+    }
+    return candidates;
+  }
+
+  double Gain(const Candidate& candidate) const {
+    double gain = 0.0;
+    for (const auto& [t, direction] : candidate.gains) {
+      const TriangleState& before = state_[t];
+      const double now = Progress(before, min_views_, min_cos_parallax_);
+      if (now >= 1.0) continue;
+      TriangleState after = before;
+      AddDirection(&after, direction);
+      gain += model_.Frame(t).area_m2 * (Progress(after, min_views_, min_cos_parallax_) - now);
+    }
+    return gain;
+  }
+
+  // Lazy greedy set cover: gains only shrink as picks accumulate, so a popped candidate whose
+  // fresh gain still beats the next stored one is the true best.
+  std::vector<int> ChooseGreedily(std::vector<Candidate>* candidates, int budget, double min_gain) {
+    using Entry = std::pair<double, int>;  // (gain, -index): ties go to the lower index
+    std::priority_queue<Entry> queue;
+    for (size_t c = 0; c < candidates->size(); ++c) queue.push({Gain((*candidates)[c]), -static_cast<int>(c)});
+    std::vector<int> chosen;
+    while (!queue.empty() && static_cast<int>(chosen.size()) < budget) {
+      const auto [stored, negative] = queue.top();
+      queue.pop();
+      if (stored < min_gain) break;
+      const int c = -negative;
+      const double gain = Gain((*candidates)[c]);
+      if (!queue.empty() && gain < queue.top().first) {
+        queue.push({gain, negative});
+        continue;
+      }
+      if (gain < min_gain) break;
+      chosen.push_back(c);
+      for (const auto& [t, direction] : (*candidates)[c].gains) AddDirection(&state_[t], direction);
+    }
+    std::sort(chosen.begin(), chosen.end());
+    return chosen;
+  }
+
+  void AppendFillStrips(const std::vector<Candidate>& candidates, const std::vector<int>& chosen, int round) {
+    int index = 0;
+    for (int c : chosen) {
+      const Candidate& candidate = candidates[c];
+      char id[48];
+      std::snprintf(id, sizeof(id), "o%d_f%d%03d", std::max(candidate.object, 0), round, index++);
+      Strip strip;
+      strip.id = id;
+      strip.object = candidate.object;
+      strip.kind = "fill";
+      Viewpoint v = candidate.viewpoint;
+      v.id = strip.id + "_v000";
+      auto round6 = [](double value) {
+        const double r = std::round(value * 1e6) / 1e6;
+        return r == 0.0 ? 0.0 : r;
+      };
+      for (int k = 0; k < 3; ++k) {
+        v.position_m[k] = round6(v.position_m[k]);
+        v.target_m[k] = round6(v.target_m[k]);
+      }
+      v.heading_deg = round6(v.heading_deg);
+      if (v.heading_deg >= 360.0) v.heading_deg = 0.0;
+      v.pitch_deg = round6(v.pitch_deg);
+      v.distance_m = round6(v.distance_m);
+      strip.viewpoints.push_back(v);
+      plan_->strips.push_back(std::move(strip));
+    }
+  }
+
+  const Mission& mission_;
+  const Mesh& mesh_;
+  const RayCaster& caster_;
+  const GapFillingOptions& options_;
+  Plan* plan_;
+  SafetyChecker safety_;
+  std::vector<PhotographicObjectSpec> objects_;
+  evaluation::EvaluateOptions eval_options_;
+  double report_visible_fraction_ = 0.5;
+  evaluation::SurfaceModel model_;
+  std::vector<uint8_t> open_;
+  std::vector<TriangleState> state_;
+  std::vector<int> object_of_;
+  int min_views_ = 2;
+  double min_cos_parallax_ = 1.0;
+  double gsd_limit_ = 0.0;
+};
+
+}  // namespace
+
+void GapFillingOptions::Check() const {
+  auto require = [](bool ok, const std::string& what) {
+    if (!ok) throw InputError("gap filling options: " + what);
+  };
+  require(max_rounds >= 0, "max_rounds must be >= 0");
+  require(max_patches_per_round > 0, "max_patches_per_round must be > 0");
+  require(patch_radius_fraction > 0, "patch_radius_fraction must be > 0");
+  require(!tilts_deg.empty(), "tilts_deg must not be empty");
+  for (double tilt : tilts_deg) require(tilt >= 0 && tilt < 80, "tilts_deg must be in [0, 80)");
+  require(directions_per_tilt > 0, "directions_per_tilt must be > 0");
+  require(max_added_fraction >= 0, "max_added_fraction must be >= 0");
+  require(min_gain_m2 >= 0 && min_gain_fraction >= 0, "min_gain_m2 and min_gain_fraction must be >= 0");
+}
+
+GapFillingReport FillCoverageGaps(const Mission& mission, const Mesh& mesh, const RayCaster& caster,
+                                  const GapFillingOptions& options, Plan* plan) {
+  options.Check();
+  if (!options.enabled || mesh.NumTriangles() == 0 || plan->NumViewpoints() == 0) return {};
+  GapFiller filler(mission, mesh, caster, options, plan);
+  return filler.Run();
+}
+
+}  // namespace nook::planner

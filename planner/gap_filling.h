@@ -1,0 +1,64 @@
+// Gap filling: the strips of paper 3.4 photograph each face head-on, which leaves what no face
+// strip sees well: the sides of corner columns (too oblique from both walls), the undersides of
+// eaves, roof hips seen once, recesses and setbacks of real buildings. The paper adds convergent
+// shots at corners and under eaves; nook finds such places from the plan itself.
+//
+// FillCoverageGaps measures the plan with the evaluation's own visibility and coverage rule (the
+// numbers `nook evaluate` reports: a triangle of the target surface is covered when >= min_views
+// views see it at <= (1 + gsd_tolerance) x the target GSD with enough parallax), groups the
+// uncovered target triangles into patches (nearby, similar normals), and proposes candidate
+// viewpoints for each patch: on cones about the patch normal (tilts 0, 30, 55 degrees), at the
+// distance that keeps the GSD at the target for that tilt (d cos tilt), nearer
+// when the first spot is unsafe. A candidate must keep min_clearance_m and every no-fly and
+// altitude limit (SafetyChecker), see its aim point, and need a gimbal pitch in range. A greedy
+// set cover then picks the candidates that add the most covered area, each scored by the same
+// per-view visibility; rounds repeat on what is still uncovered. Each pick becomes a one-shot
+// strip of kind "fill" of the object whose target it serves. Deterministic.
+#pragma once
+
+#include <vector>
+
+#include "core/mesh.h"
+#include "core/mission.h"
+#include "core/plan.h"
+#include "core/ray_caster.h"
+
+namespace nook::planner {
+
+struct GapFillingOptions {
+  bool enabled = true;
+  int max_rounds = 4;
+  int max_patches_per_round = 48;   // largest uncovered patches get candidates first
+  double patch_radius_fraction = 0.25;   // of the footprint height H
+  double patch_max_angle_deg = 30.0;     // normals within this of the patch seed's
+  std::vector<double> tilts_deg = {0.0, 30.0, 55.0};  // candidate cones about the patch normal
+  int directions_per_tilt = 6;
+  // At most this many fill viewpoints in all, as a fraction of the strips' viewpoints (and at
+  // least 24): gap filling must not turn a structured flight into a cloud of single shots.
+  double max_added_fraction = 1.0;
+  // A candidate is taken only when it adds at least this much covered area (m^2, or this
+  // fraction of the target area when larger).
+  double min_gain_m2 = 0.05;
+  double min_gain_fraction = 2e-4;
+  double safety_margin_m = 0.2;  // on top of min_clearance_m
+  // A view counts for a triangle here only when it sees this fraction of its samples (the report
+  // counts half): planning for nearly whole triangles leaves margin for recesses and reveals.
+  double min_visible_fraction = 0.8;
+  void Check() const;  // throws nook::InputError naming the option
+};
+
+struct GapFillingReport {
+  double coverage_before = 0.0;  // area fraction of the target, as nook evaluate measures it
+  double coverage_after = 0.0;
+  double target_area_m2 = 0.0;
+  int viewpoints_added = 0;
+  int rounds = 0;
+  int candidates_tried = 0;
+};
+
+// Appends fill strips to `plan` (whose strips must be final: ids, safety done). `caster` must be
+// built on `mesh`, the mission's proxy. A plan without target surface or views is left alone.
+GapFillingReport FillCoverageGaps(const Mission& mission, const Mesh& mesh, const RayCaster& caster,
+                                  const GapFillingOptions& options, Plan* plan);
+
+}  // namespace nook::planner

@@ -1,0 +1,105 @@
+// Outward orientation (core/orientation.h): faces wound inwards are turned round, everything else
+// keeps its winding; the real Ingolstadt LoD3 walls that the source winds inwards come out facing
+// the street.
+#include "core/orientation.h"
+
+#include <gtest/gtest.h>
+
+#include "core/mesh_io.h"
+#include "tests/test_support.h"
+
+namespace nook {
+namespace {
+
+// Appends an axis-aligned box [lo, hi] as 12 triangles wound counter-clockwise seen from outside.
+void AddBox(Mesh* mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  const int first = mesh->NumVertices();
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d p((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+    mesh->positions.push_back((p - mesh->origin_m).cast<float>());
+  }
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    mesh->triangles.emplace_back(first + q[0], first + q[1], first + q[2]);
+    mesh->triangles.emplace_back(first + q[0], first + q[2], first + q[3]);
+    mesh->triangle_material.insert(mesh->triangle_material.end(), 2, 0);
+    mesh->triangle_group.insert(mesh->triangle_group.end(), 2, 0);
+  }
+}
+
+Mesh EmptyMesh() {
+  Mesh mesh;
+  mesh.materials.emplace_back();
+  mesh.groups.push_back("all");
+  return mesh;
+}
+
+bool FacesAwayFrom(const Mesh& mesh, int t, const Eigen::Vector3d& centre) {
+  return mesh.FaceNormal(t).dot(mesh.TriangleCentroid(t) - centre) > 0;
+}
+
+TEST(OrientFacesOutward, TurnsRoundExactlyTheFacesWoundInwards) {
+  Mesh mesh = EmptyMesh();
+  AddBox(&mesh, {0, 0, 0}, {10, 6, 4});
+  for (int t : {1, 4, 9}) std::swap(mesh.triangles[t][1], mesh.triangles[t][2]);
+  const double wrong_area = mesh.TriangleArea(1) + mesh.TriangleArea(4) + mesh.TriangleArea(9);
+  const RayCaster caster(mesh);
+  const OrientationReport report = OrientFacesOutward(&mesh, caster);
+  EXPECT_EQ(report.flipped, 3);
+  EXPECT_NEAR(report.flipped_area_m2, wrong_area, 1e-9);
+  for (int t = 0; t < mesh.NumTriangles(); ++t) EXPECT_TRUE(FacesAwayFrom(mesh, t, {5, 3, 2})) << t;
+  // Idempotent: a second pass finds nothing.
+  EXPECT_EQ(OrientFacesOutward(&mesh, caster).flipped, 0);
+}
+
+TEST(OrientFacesOutward, KeepsOpenAndEnclosedFacesAsTheyAre) {
+  Mesh mesh = EmptyMesh();
+  AddBox(&mesh, {0, 0, 0}, {20, 20, 20});
+  // A box inside the closed one: both its sides see only the inside of the outer box.
+  AddBox(&mesh, {8, 8, 8}, {12, 12, 12});
+  // An inner face wound "inwards": closed on both sides, so it keeps its winding.
+  std::swap(mesh.triangles[12][1], mesh.triangles[12][2]);
+  // A free-standing wall, open on both sides, wound either way.
+  const int first = mesh.NumVertices();
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(30, 0, 0), Eigen::Vector3d(40, 0, 0), Eigen::Vector3d(40, 0, 10)}) {
+    mesh.positions.push_back((p - mesh.origin_m).cast<float>());
+  }
+  mesh.triangles.emplace_back(first, first + 2, first + 1);
+  mesh.triangle_material.push_back(0);
+  mesh.triangle_group.push_back(0);
+  const std::vector<Eigen::Vector3i> before = mesh.triangles;
+  const RayCaster caster(mesh);
+  EXPECT_EQ(OrientFacesOutward(&mesh, caster).flipped, 0);
+  EXPECT_EQ(mesh.triangles, before);
+}
+
+TEST(OrientFacesOutward, IngolstadtWallsFaceTheStreetAfterLoading) {
+  NOOK_REQUIRE_SHARED_DATA();
+  const auto obj = testing::SharedDataDir() / "ingolstadt_lod3" / "4018115" / "4018115.obj";
+  MeshLoadOptions as_is;
+  as_is.orient_outward = false;
+  const Mesh raw = LoadMesh(obj, as_is);
+  const Mesh oriented = LoadMesh(obj);
+  ASSERT_EQ(raw.NumTriangles(), oriented.NumTriangles());
+  // Share of the WallSurface area whose front side looks out into open space along its normal.
+  auto open_wall_share = [](const Mesh& mesh) {
+    const RayCaster caster(mesh);
+    const auto wall = std::find(mesh.groups.begin(), mesh.groups.end(), "WallSurface") - mesh.groups.begin();
+    double open = 0, total = 0;
+    for (int t = 0; t < mesh.NumTriangles(); ++t) {
+      const Eigen::Vector3d n = mesh.FaceNormal(t);
+      if (mesh.triangle_group[t] != wall || std::abs(n.z()) > 0.3) continue;
+      total += mesh.TriangleArea(t);
+      if (!caster.Occluded({mesh.TriangleCentroid(t) + 0.005 * n, n, 0.0, 1e9})) open += mesh.TriangleArea(t);
+    }
+    return open / total;
+  };
+  const double before = open_wall_share(raw), after = open_wall_share(oriented);
+  std::printf("Ingolstadt 4018115: WallSurface area looking out along its normal %.1f %% -> %.1f %%\n", 100 * before,
+              100 * after);
+  EXPECT_LT(before, 0.5);  // the source winds most of its walls inwards
+  EXPECT_GT(after, 0.85);  // the rest look into reveals and corners, not into the house
+}
+
+}  // namespace
+}  // namespace nook

@@ -1,0 +1,95 @@
+// Exposure (evaluation/exposure.h): surface that no camera anywhere can see is not target. A box
+// closed inside another box is wholly unexposed, a box outside wholly exposed, a column standing
+// half inside a wall exactly half; EvaluatePlan leaves the unexposed triangles out of the target
+// and says how much it left out.
+#include "evaluation/exposure.h"
+
+#include <gtest/gtest.h>
+
+#include "evaluation/evaluate.h"
+#include "tests/evaluation/synthetic_scenes.h"
+
+namespace nook {
+namespace {
+
+// Box [lo, hi], 12 triangles wound counter-clockwise seen from outside; returns the first index.
+int AddBox(Mesh* mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  const int first_triangle = mesh->NumTriangles();
+  const int first = mesh->NumVertices();
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d p((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
+    mesh->positions.push_back((p - mesh->origin_m).cast<float>());
+  }
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    mesh->triangles.emplace_back(first + q[0], first + q[1], first + q[2]);
+    mesh->triangles.emplace_back(first + q[0], first + q[2], first + q[3]);
+    mesh->triangle_material.insert(mesh->triangle_material.end(), 2, 0);
+    mesh->triangle_group.insert(mesh->triangle_group.end(), 2, 0);
+  }
+  return first_triangle;
+}
+
+Mesh EmptyMesh() {
+  Mesh mesh;
+  mesh.materials.emplace_back();
+  mesh.groups.push_back("all");
+  return mesh;
+}
+
+TEST(Exposure, EnclosedSurfaceIsUnexposedAndOpenSurfaceExposed) {
+  Mesh mesh = EmptyMesh();
+  const int outer = AddBox(&mesh, {0, 0, 0}, {20, 20, 20});
+  const int inner = AddBox(&mesh, {8, 8, 8}, {12, 12, 12});
+  const int outside = AddBox(&mesh, {30, 0, 0}, {34, 4, 4});
+  const RayCaster caster(mesh);
+  const evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 4.0);
+  const std::vector<float> exposed = evaluation::ExposedFractions(model, caster);
+  ASSERT_EQ(exposed.size(), static_cast<size_t>(mesh.NumTriangles()));
+  for (int t = outer; t < outer + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], 1.0f) << t;
+  for (int t = inner; t < inner + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], 0.0f) << t;
+  for (int t = outside; t < outside + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], 1.0f) << t;
+}
+
+TEST(Exposure, ColumnHalfInsideAWallIsHalfExposed) {
+  Mesh mesh = EmptyMesh();
+  AddBox(&mesh, {0, 0, 0}, {20, 20, 10});  // a closed building
+  // A 1 x 1 m column from x = 19.5 to 20.5: half of its +/-Y sides lie inside the building.
+  const int column = AddBox(&mesh, {19.5, 9.5, 2}, {20.5, 10.5, 8});
+  const RayCaster caster(mesh);
+  const evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 64.0);
+  const std::vector<float> exposed = evaluation::ExposedFractions(model, caster);
+  // Faces of the column: 0-1 bottom, 2-3 top, 4-5 -Y, 6-7 +Y, 8-9 -X (inside), 10-11 +X (outside).
+  double side_area = 0, side_exposed = 0;
+  for (int t : {column + 4, column + 5, column + 6, column + 7}) {
+    side_area += mesh.TriangleArea(t);
+    side_exposed += mesh.TriangleArea(t) * exposed[t];
+  }
+  EXPECT_NEAR(side_exposed / side_area, 0.5, 0.05);
+  EXPECT_FLOAT_EQ(exposed[column + 8], 0.0f);
+  EXPECT_FLOAT_EQ(exposed[column + 10], 1.0f);
+}
+
+TEST(Exposure, EvaluationLeavesUnexposedTrianglesOutOfTheTarget) {
+  // The closed-form facade with a closed box behind it (inside nothing) and one inside a closed
+  // shell: only the latter drops out of the target.
+  Mesh mesh = testing::MakeFacade(2.0);
+  const int shell = AddBox(&mesh, {0, 30, 0}, {20, 50, 20});
+  const int hidden = AddBox(&mesh, {8, 38, 8}, {12, 42, 12});
+  const Camera camera = testing::SmallCamera();
+  const Plan plan = testing::MakeFacadePlan(camera, 10.0, {4.0, 10.0, 16.0}, {5.0, 15.0, 25.0, 35.0}, 0.1);
+  evaluation::EvaluateOptions options = testing::QuietOptions();
+  options.selection.all = true;
+  const evaluation::Evaluation result = evaluation::EvaluatePlan(plan, mesh, {}, options);
+  double hidden_area = 0;
+  for (int t = hidden; t < hidden + 12; ++t) {
+    EXPECT_EQ(result.target.mask[t], 0) << t;
+    hidden_area += mesh.TriangleArea(t);
+  }
+  for (int t = shell; t < shell + 12; ++t) EXPECT_EQ(result.target.mask[t], 1) << t;
+  EXPECT_EQ(result.target.rule_json["unexposed"]["triangles"], 12);
+  EXPECT_NEAR(result.target.rule_json["unexposed"]["area_m2"].get<double>(), hidden_area, 1e-6);
+}
+
+}  // namespace
+}  // namespace nook
