@@ -98,6 +98,35 @@ SurfaceModel BuildSurfaceModel(const Mesh& mesh, double samples_per_m2, int clus
     f.samples_per_side = SamplesPerSide(f.area_m2, samples_per_m2);
   });
   keyed = {};
+  model.local_origin_m = mesh.origin_m;
+  model.records.resize(n);
+  TriangleArrays& arrays = model.arrays;
+  for (int d = 0; d < 3; ++d) {
+    arrays.centroid[d].resize(n);
+    arrays.normal[d].resize(n);
+  }
+  arrays.samples_per_side.resize(n);
+  arrays.triangle.resize(n);
+  tbb::parallel_for(0, n, [&](int i) {
+    const TriangleFrame& f = model.frames[i];
+    TriangleRecord& r = model.records[i];
+    const Eigen::Vector3d a_local = f.a_m - mesh.origin_m;
+    for (int d = 0; d < 3; ++d) {
+      r.a[d] = static_cast<float>(a_local[d]);
+      r.edge1[d] = static_cast<float>(f.edge1_m[d]);
+      r.edge2[d] = static_cast<float>(f.edge2_m[d]);
+      r.normal[d] = static_cast<float>(f.normal[d]);
+    }
+    r.samples_per_side = f.samples_per_side;
+    r.triangle = static_cast<uint32_t>(f.triangle);
+    const Eigen::Vector3d centroid_local = f.centroid_m - mesh.origin_m;
+    for (int d = 0; d < 3; ++d) {
+      arrays.centroid[d][i] = static_cast<float>(centroid_local[d]);
+      arrays.normal[d][i] = r.normal[d];
+    }
+    arrays.samples_per_side[i] = static_cast<uint8_t>(f.samples_per_side);
+    arrays.triangle[i] = r.triangle;
+  });
   for (const TriangleFrame& f : model.frames) model.total_samples += int64_t{f.samples_per_side} * f.samples_per_side;
 
   const int num_clusters = (n + cluster_size - 1) / cluster_size;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -34,6 +35,32 @@ struct TriangleFrame {
   int triangle = -1;  // index into Mesh::triangles
 };
 
+// The part of a TriangleFrame the per-view visibility loop reads, compact (one 64-byte cache line
+// instead of 184 bytes) and in float relative to SurfaceModel::local_origin_m (the mesh origin), so
+// that the loop can do its per-sample maths in float relative to the camera centre. Rounding the
+// double corners to float here moves them by ~1e-7 of the model's extent; the mesh's vertices are
+// float relative to that origin already.
+struct alignas(64) TriangleRecord {
+  float a[3];       // corner 0, relative to the mesh origin
+  float edge1[3];   // corner 1 - corner 0
+  float edge2[3];   // corner 2 - corner 0
+  float normal[3];  // unit geometric normal, zero when degenerate
+  int32_t samples_per_side = 1;
+  uint32_t triangle = 0;  // index into Mesh::triangles
+};
+static_assert(sizeof(TriangleRecord) == 64);
+
+// The per-triangle numbers the visibility loop tests first, as structure of arrays (float, relative
+// to SurfaceModel::local_origin_m, frames order), so that a cluster's triangles are culled and
+// their centroids projected several at a time; a one-sample triangle's sample is its centroid, so
+// most triangles of a fine mesh never need their TriangleRecord.
+struct TriangleArrays {
+  std::array<std::vector<float>, 3> centroid;  // centroid - mesh origin: x, y, z
+  std::array<std::vector<float>, 3> normal;    // unit geometric normal (zero when degenerate)
+  std::vector<uint8_t> samples_per_side;
+  std::vector<uint32_t> triangle;              // index into Mesh::triangles
+};
+
 // Triangles grouped by Morton order of their centroids into clusters of at most `cluster_size`,
 // each with a bounding sphere and a normal cone: a view rejects whole clusters outside its frustum
 // or range, or facing away from it.
@@ -48,6 +75,9 @@ struct TriangleClusters {
 
 struct SurfaceModel {
   std::vector<TriangleFrame> frames;  // in cluster order (memory order of the per-view loop)
+  std::vector<TriangleRecord> records;  // frames[i] in compact float form, same order
+  TriangleArrays arrays;                // the same, structure of arrays, for the first tests
+  Eigen::Vector3d local_origin_m = Eigen::Vector3d::Zero();  // Mesh::origin_m: records are relative to it
   std::vector<int> slot;              // per mesh triangle: its index in frames
   TriangleClusters clusters;
   int64_t total_samples = 0;

@@ -27,6 +27,108 @@ const std::vector<Eigen::Vector2d>& SampleTable(int k) {
   return tables[k];
 }
 
+// The same tables in float, structure of arrays, for the pinhole loop: barycentrics (b1, b2).
+struct FloatSampleTable {
+  std::vector<float> b1, b2;
+};
+const FloatSampleTable& SampleTableFloat(int k) {
+  static const std::array<FloatSampleTable, kMaxSamplesPerSide + 1> tables = [] {
+    std::array<FloatSampleTable, kMaxSamplesPerSide + 1> result;
+    for (int side = 1; side <= kMaxSamplesPerSide; ++side) {
+      for (const Eigen::Vector2d& b : SampleTable(side)) {
+        result[side].b1.push_back(static_cast<float>(b.x()));
+        result[side].b2.push_back(static_cast<float>(b.y()));
+      }
+    }
+    return result;
+  }();
+  return tables[k];
+}
+
+// Per-view constants of the pinhole loop, in float: the camera's rotation and its centre relative to
+// the mesh origin (rounded once per view; samples are then formed relative to it, so the float
+// maths never sees UTM-sized numbers).
+struct PinholeView {
+  float r[3][3];        // camera_from_world
+  float center[3];      // camera centre - mesh origin
+  float planes[4][3];   // frustum side planes (camera frame), unit normals
+};
+
+// A non-negative double bound in float, +inf beyond float's range (a plain cast would be undefined).
+float ToFloatBound(double value) {
+  return value < std::numeric_limits<float>::max() ? static_cast<float>(value) : std::numeric_limits<float>::infinity();
+}
+
+// The camera's limits for TestCentroids, in float.
+struct CentroidTests {
+  float d2_min, d2_max;  // squared range limits
+  float cos2_max_incidence;
+  float fx, fy, cx, cy, width, height;  // pinhole intrinsics, pixels
+  float fxfy;
+};
+
+// Facing and the tests of one sample at the centroid of each of `count` triangles, branch-free so
+// that it vectorises (a free function with restrict pointers: GCC does not vectorise it as a
+// member). state: 0 back-facing, 1 not in the image or out of range, 2 in the image but too
+// oblique, 3 passes every test but occlusion. Also n . (C - X), |C - X|^2 and the magnification.
+void TestCentroids(const PinholeView& view, const CentroidTests& t, int count, const float* __restrict gx_in,
+                   const float* __restrict gy_in, const float* __restrict gz_in, const float* __restrict nx,
+                   const float* __restrict ny, const float* __restrict nz, int* __restrict state,
+                   float* __restrict n_dots, float* __restrict distances2, float* __restrict magnifications) {
+  const float cxw = view.center[0], cyw = view.center[1], czw = view.center[2];
+  const float r00 = view.r[0][0], r01 = view.r[0][1], r02 = view.r[0][2];
+  const float r10 = view.r[1][0], r11 = view.r[1][1], r12 = view.r[1][2];
+  const float r20 = view.r[2][0], r21 = view.r[2][1], r22 = view.r[2][2];
+  const float d2_min = t.d2_min, d2_max = t.d2_max, cos2 = t.cos2_max_incidence;
+  const float fx = t.fx, fy = t.fy, cx = t.cx, cy = t.cy, width = t.width, height = t.height, fxfy = t.fxfy;
+  for (int j = 0; j < count; ++j) {
+    const float gx = gx_in[j] - cxw, gy = gy_in[j] - cyw, gz = gz_in[j] - czw;  // centroid - C
+    const float n_dot = -(nx[j] * gx + ny[j] * gy + nz[j] * gz);
+    const float xc = r00 * gx + r01 * gy + r02 * gz;
+    const float yc = r10 * gx + r11 * gy + r12 * gz;
+    const float zc = r20 * gx + r21 * gy + r22 * gz;
+    const float distance2 = gx * gx + gy * gy + gz * gz;
+    const float inv_z = 1.0f / zc;
+    const float u = fx * (xc * inv_z) + cx, v = fy * (yc * inv_z) + cy;
+    const int front = static_cast<int>(n_dot > 0);
+    const int seen = static_cast<int>(zc > 1e-9f) & static_cast<int>(distance2 >= d2_min) &
+                     static_cast<int>(distance2 <= d2_max) & static_cast<int>(u >= 0) & static_cast<int>(v >= 0) &
+                     static_cast<int>(u < width) & static_cast<int>(v < height);
+    const int steep = static_cast<int>(n_dot * n_dot >= cos2 * distance2);
+    state[j] = front * (1 + seen + (seen & steep));
+    n_dots[j] = n_dot;
+    distances2[j] = distance2;
+    magnifications[j] = fxfy * n_dot * (inv_z * inv_z * inv_z);
+  }
+}
+
+// Rays for all `samples` samples of a triangle that lies inside the image and the range and incidence
+// limits as a whole (vectorised). Sample j is p + b1[j] edge1 + b2[j] edge2 relative to the camera
+// centre (p: corner 0 + the surface offset); its depth zc0 + b1[j] ze1 + b2[j] ze2; magnification
+// scale / z^3. The arrays are those of Scratch from the first free ray on.
+void EmitAllSamples(int samples, const float* __restrict b1s, const float* __restrict b2s, const float p[3],
+                    const float edge1[3], const float edge2[3], const float center[3], float zc0, float ze1, float ze2,
+                    float scale, float ray_end, float* __restrict ox, float* __restrict oy, float* __restrict oz,
+                    float* __restrict dx, float* __restrict dy, float* __restrict dz, float* __restrict tf,
+                    float* __restrict magnification) {
+  const float px = p[0], py = p[1], pz = p[2];
+  const float e1x = edge1[0], e1y = edge1[1], e1z = edge1[2], e2x = edge2[0], e2y = edge2[1], e2z = edge2[2];
+  const float cx = center[0], cy = center[1], cz = center[2];
+  for (int j = 0; j < samples; ++j) {
+    const float b1 = b1s[j], b2 = b2s[j];
+    const float inv_z = 1.0f / (zc0 + b1 * ze1 + b2 * ze2);
+    const float wx = px + b1 * e1x + b2 * e2x, wy = py + b1 * e1y + b2 * e2y, wz = pz + b1 * e1z + b2 * e2z;
+    ox[j] = cx + wx;
+    oy[j] = cy + wy;
+    oz[j] = cz + wz;
+    dx[j] = -wx;
+    dy[j] = -wy;
+    dz[j] = -wz;
+    tf[j] = ray_end;
+    magnification[j] = scale * (inv_z * inv_z * inv_z);
+  }
+}
+
 // Occlusion rays end at this fraction of the way to the camera centre (1e-4 x 100 m = 1 cm short).
 constexpr double kRayEndFraction = 1.0 - 1e-4;
 
@@ -35,9 +137,6 @@ float RayEndFloat() {
   const float f = static_cast<float>(kRayEndFraction);
   return static_cast<double>(f) > kRayEndFraction ? std::nextafter(f, 0.0f) : f;
 }
-
-// Triangle frames prefetched ahead of the one being tested.
-constexpr int kPrefetchFrames = 6;
 
 // A triangle of a block whose samples passed every test but occlusion.
 struct Candidate {
@@ -50,9 +149,17 @@ struct Candidate {
 // the mesh's local float frame (RayCaster's LocalRayBatch); they only grow, `num_rays` is the fill.
 struct Scratch {
   std::array<std::vector<float>, 7> ray_arrays;  // origin x y z, direction x y z, t_far
-  std::vector<double> magnification;  // image px per m^2 of surface, per ray
+  std::vector<float> magnification;  // image px per m^2 of surface, per ray
   std::vector<uint8_t> occluded;
   std::vector<Candidate> candidates;
+  // Per-triangle temporaries of one cluster (pinhole loop): state (0 back-facing, 1 centroid not
+  // in the image or out of range, 2 in the image but too oblique, 3 a ray), n . (C - X), |C - X|^2
+  // and magnification at the centroid.
+  std::vector<int> triangle_state;
+  std::vector<float> triangle_n_dot, triangle_distance2, triangle_magnification;
+  // Per-sample temporaries of one triangle (pinhole loop).
+  std::vector<int> sample_state = std::vector<int>(kMaxSamplesPerSide * kMaxSamplesPerSide);
+  std::vector<float> sample_magnification = std::vector<float>(kMaxSamplesPerSide * kMaxSamplesPerSide);
   int num_rays = 0;
 
   // Room for `more` rays after the first num_rays.
@@ -116,6 +223,12 @@ struct VisibilityEvaluator::Impl {
   // Per samples-per-side k: seen samples a view needs, max(1, ceil(min_visible_fraction k^2)).
   std::array<int, kMaxSamplesPerSide + 1> needed_samples{};
   std::vector<BlockResult> blocks;
+  // Per cluster: sin and cos of its normal cone's half angle (cos <= 0: no cone test).
+  std::vector<std::array<double, 2>> cone_sin_cos;
+  // Per block of clusters_per_task clusters: a sphere around its clusters' spheres, tested first.
+  std::vector<Eigen::Vector3d> block_center_m;
+  std::vector<double> block_radius_m;
+  std::vector<int> live_blocks;  // of this view: blocks whose sphere passed
   tbb::enumerable_thread_specific<Scratch> scratch;
   const void* advised_log = nullptr;  // observation storage already given the huge-page hint
 
@@ -126,6 +239,29 @@ struct VisibilityEvaluator::Impl {
       needed_samples[k] = std::max(1, static_cast<int>(std::ceil(options.min_visible_fraction * (k * k) - 1e-9)));
     }
     clusters_per_task = std::clamp(model.clusters.NumClusters() / kMinTasksPerView, 1, std::max(1, options.clusters_per_task));
+    const TriangleClusters& clusters = model.clusters;
+    cone_sin_cos.resize(clusters.NumClusters());
+    for (int c = 0; c < clusters.NumClusters(); ++c) {
+      const double h = clusters.cone_half_angle_rad[c];
+      cone_sin_cos[c] = h < kPi / 2 ? std::array<double, 2>{std::sin(h), std::cos(h)} : std::array<double, 2>{1.0, 0.0};
+    }
+    const int num_blocks = (clusters.NumClusters() + clusters_per_task - 1) / clusters_per_task;
+    block_center_m.resize(num_blocks);
+    block_radius_m.resize(num_blocks);
+    for (int b = 0; b < num_blocks; ++b) {
+      const int first = b * clusters_per_task, last = std::min(clusters.NumClusters(), first + clusters_per_task);
+      Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+      for (int c = first; c < last; ++c) {
+        lo = lo.cwiseMin(clusters.center_m[c] - Eigen::Vector3d::Constant(clusters.radius_m[c]));
+        hi = hi.cwiseMax(clusters.center_m[c] + Eigen::Vector3d::Constant(clusters.radius_m[c]));
+      }
+      block_center_m[b] = 0.5 * (lo + hi);
+      double radius = 0;
+      for (int c = first; c < last; ++c) {
+        radius = std::max(radius, (clusters.center_m[c] - block_center_m[b]).norm() + clusters.radius_m[c]);
+      }
+      block_radius_m[b] = radius * (1 + 1e-9) + 1e-9;
+    }
     cos_max_incidence = std::cos(DegToRad(options.max_incidence_deg));
     cos2_max_incidence = cos_max_incidence * cos_max_incidence;
     min_range2 = options.min_range_m * options.min_range_m;
@@ -193,8 +329,308 @@ struct VisibilityEvaluator::Impl {
     return false;
   }
 
+  // The samples of triangle `f` that pass every test but occlusion, appended to `s` as rays (exact
+  // path: double precision, Camera::Project with distortion). Returns false when the whole
+  // triangle is rejected (back-facing, or outside the frustum) before any sample is projected;
+  // otherwise sets the number of samples in the image and in range, and the centroid's cosine of
+  // incidence.
+  bool ExactTriangle(const TriangleFrame& f, const Eigen::Matrix3d& camera_from_world, const Eigen::Vector3d& center_m,
+                     const Eigen::Vector3d planes[4], Scratch& s, int* in_view_out, float* cos_incidence) const {
+    if (f.area_m2 <= 0 || f.normal.dot(center_m - f.a_m) <= 0) return false;  // back-facing
+    const int k = f.samples_per_side, samples = k * k;
+    // A triangle of several samples whose corners all lie beyond one side of the frustum (or
+    // behind the camera) has no sample in the image: skip its samples. Every sample is a
+    // convex combination of the corners; the 1e-9 relative slack keeps rounding out of it.
+    if (samples > 1 && OutsideFrustum(f, camera_from_world, center_m, planes)) return false;
+    const Eigen::Vector3d mesh_origin_m = caster.mesh().origin_m;
+    const float ray_end = RayEndFloat();
+    const Eigen::Vector3d tc1 = camera_from_world * f.tangent1, tc2 = camera_from_world * f.tangent2;
+    const std::vector<Eigen::Vector2d>& table = SampleTable(k);
+    s.Reserve(samples);
+    float* const ox = s.ray_arrays[0].data();
+    float* const oy = s.ray_arrays[1].data();
+    float* const oz = s.ray_arrays[2].data();
+    float* const dx = s.ray_arrays[3].data();
+    float* const dy = s.ray_arrays[4].data();
+    float* const dz = s.ray_arrays[5].data();
+    float* const tf = s.ray_arrays[6].data();
+    float* const magnification = s.magnification.data();
+    int in_view = 0;
+    for (int j = 0; j < samples; ++j) {
+      const Eigen::Vector3d x = f.a_m + table[j].x() * f.edge1_m + table[j].y() * f.edge2_m;
+      const Eigen::Vector3d to_camera = center_m - x;
+      const double distance2 = to_camera.squaredNorm();
+      if (distance2 < min_range2 || distance2 > max_range2) continue;
+      const Eigen::Vector3d xc = camera_from_world * (-to_camera);
+      if (xc.z() <= 1e-9) continue;
+      const Eigen::Vector2d m(xc.x() / xc.z(), xc.y() / xc.z());
+      if (m.x() < mx_lo || m.x() > mx_hi || m.y() < my_lo || m.y() > my_hi) continue;
+      const Eigen::Vector2d xy = distorted ? camera.distortion.Distort(m) : m;
+      const double u = fx * xy.x() + cx, v = fy * xy.y() + cy;  // Camera::Project
+      if (!(u >= 0 && v >= 0 && u < camera.width_px && v < camera.height_px)) continue;  // Camera::InImage
+      ++in_view;
+      const double n_dot = f.normal.dot(to_camera);  // > 0: the triangle faces the camera
+      if (n_dot * n_dot < cos2_max_incidence * distance2) continue;  // too oblique
+      // Unnormalised direction to the camera centre: t in [0, 1), stopping just short of it.
+      // Formed in double in the proxy frame, then made relative to the mesh origin and rounded.
+      const Eigen::Vector3d origin_m = x + options.surface_offset_m * f.normal;
+      const Eigen::Vector3d direction = center_m - origin_m;
+      const Eigen::Vector3d origin_local = origin_m - mesh_origin_m;
+      const int r = s.num_rays++;
+      ox[r] = static_cast<float>(origin_local.x());
+      oy[r] = static_cast<float>(origin_local.y());
+      oz[r] = static_cast<float>(origin_local.z());
+      dx[r] = static_cast<float>(direction.x());
+      dy[r] = static_cast<float>(direction.y());
+      dz[r] = static_cast<float>(direction.z());
+      tf[r] = ray_end;
+      magnification[r] = static_cast<float>(Magnification(m, xc.z(), tc1, tc2));
+    }
+    *in_view_out = in_view;
+    const Eigen::Vector3d to_centroid = center_m - f.centroid_m;
+    *cos_incidence = static_cast<float>(f.normal.dot(to_centroid) / to_centroid.norm());
+    return true;
+  }
+
+  // The same for an undistorted camera, in float relative to the camera centre (`r` is the
+  // compact record of the triangle). A planar triangle has one n . (C - X) for all its samples, so
+  // facing and the incidence limit become per-triangle numbers (the incidence test a bound on the
+  // squared distance), and the GSD Jacobian's determinant is the closed form
+  // fx fy (n . (C - X)) / z^3 (the area of a surface element projected through a pinhole).
+  // cos angle(normal, C - centroid) of `r`, corner 0 at (ax, ay, az) from C, n_dot = n . (C - X).
+  static float CentroidCosIncidence(const TriangleRecord& r, float ax, float ay, float az, float n_dot) {
+    constexpr float kThird = 1.0f / 3.0f;
+    const float gx = ax + (r.edge1[0] + r.edge2[0]) * kThird, gy = ay + (r.edge1[1] + r.edge2[1]) * kThird,
+                gz = az + (r.edge1[2] + r.edge2[2]) * kThird;
+    return n_dot / std::sqrt(gx * gx + gy * gy + gz * gz);
+  }
+
+  bool PinholeTriangle(const TriangleRecord& r, const PinholeView& view, Scratch& s, int* in_view_out,
+                       float* cos_incidence) const {
+    // Corner 0 relative to the camera centre, world axes.
+    const float ax = r.a[0] - view.center[0], ay = r.a[1] - view.center[1], az = r.a[2] - view.center[2];
+    const float n_dot = -(r.normal[0] * ax + r.normal[1] * ay + r.normal[2] * az);  // n . (C - X)
+    if (!(n_dot > 0)) return false;  // back-facing or degenerate (zero normal)
+    const int k = r.samples_per_side, samples = k * k;
+    const float(&R)[3][3] = view.r;
+    auto rotate = [&R](float x, float y, float z, float out[3]) {
+      for (int i = 0; i < 3; ++i) out[i] = R[i][0] * x + R[i][1] * y + R[i][2] * z;
+    };
+    // Camera-frame corner 0 and edges: a sample at barycentrics (b1, b2) is ac + b1 e1c + b2 e2c.
+    float ac[3], e1c[3], e2c[3];
+    rotate(ax, ay, az, ac);
+    rotate(r.edge1[0], r.edge1[1], r.edge1[2], e1c);
+    rotate(r.edge2[0], r.edge2[1], r.edge2[2], e2c);
+    // Squared distance limits: range, and incidence (n_dot^2 >= cos^2 d^2).
+    const float d2_min = ToFloatBound(min_range2), d2_max = ToFloatBound(max_range2);
+    const float d2_incidence = ToFloatBound(cos2_max_incidence > 0
+                                                ? static_cast<double>(n_dot) * n_dot / cos2_max_incidence
+                                                : std::numeric_limits<double>::infinity());
+    const float offset = static_cast<float>(options.surface_offset_m);
+    // Ray origin relative to the camera centre is the sample plus the surface offset.
+    const float px = ax + offset * r.normal[0], py = ay + offset * r.normal[1], pz = az + offset * r.normal[2];
+    const float magnification_scale = static_cast<float>(fxfy) * n_dot;
+    const float ffx = static_cast<float>(fx), ffy = static_cast<float>(fy);
+    const float fcx = static_cast<float>(cx), fcy = static_cast<float>(cy);
+    const float width = static_cast<float>(camera.width_px), height = static_cast<float>(camera.height_px);
+    const float ray_end = RayEndFloat();
+    const FloatSampleTable& table = SampleTableFloat(k);
+    s.Reserve(samples);
+    float* const ox = s.ray_arrays[0].data();
+    float* const oy = s.ray_arrays[1].data();
+    float* const oz = s.ray_arrays[2].data();
+    float* const dx = s.ray_arrays[3].data();
+    float* const dy = s.ray_arrays[4].data();
+    float* const dz = s.ray_arrays[5].data();
+    float* const tf = s.ray_arrays[6].data();
+    float* const magnification = s.magnification.data();
+    if (samples > 1) {
+      // Every corner beyond one frustum side plane (or behind the camera): no sample in the image.
+      // The 1e-5 relative slack is far above float rounding, so the test only rejects for sure.
+      const float corners[3][3] = {{ac[0], ac[1], ac[2]},
+                                   {ac[0] + e1c[0], ac[1] + e1c[1], ac[2] + e1c[2]},
+                                   {ac[0] + e2c[0], ac[1] + e2c[1], ac[2] + e2c[2]}};
+      float slack[3];
+      for (int v = 0; v < 3; ++v) {
+        slack[v] = 1e-5f * std::sqrt(corners[v][0] * corners[v][0] + corners[v][1] * corners[v][1] +
+                                     corners[v][2] * corners[v][2]);
+      }
+      bool behind = true;
+      for (int v = 0; v < 3; ++v) behind = behind && corners[v][2] < -slack[v];
+      if (behind) return false;
+      for (int p = 0; p < 4; ++p) {
+        bool outside = true;
+        for (int v = 0; v < 3; ++v) {
+          outside = outside && view.planes[p][0] * corners[v][0] + view.planes[p][1] * corners[v][1] +
+                                       view.planes[p][2] * corners[v][2] >
+                                   slack[v];
+        }
+        if (outside) return false;
+      }
+      // Every corner in the image, within range and incidence (a ball around C: convex; the image a
+      // convex cone), and the plane no nearer than the minimum range: so is every sample. With
+      // margins well above float rounding.
+      constexpr float kMarginPx = 0.01f, kRelative = 1e-4f;
+      bool inside = n_dot * n_dot >= d2_min * (1 + kRelative);
+      const float d2_limit = std::min(d2_max, d2_incidence) * (1 - kRelative);
+      for (int v = 0; v < 3 && inside; ++v) {
+        const float d2 = corners[v][0] * corners[v][0] + corners[v][1] * corners[v][1] + corners[v][2] * corners[v][2];
+        const float z = corners[v][2];
+        if (!(z > kRelative * std::sqrt(d2)) || !(d2 <= d2_limit)) {
+          inside = false;
+          break;
+        }
+        const float u = ffx * (corners[v][0] / z) + fcx, w = ffy * (corners[v][1] / z) + fcy;
+        inside = u >= kMarginPx && w >= kMarginPx && u < width - kMarginPx && w < height - kMarginPx;
+      }
+      if (inside) {
+        const float p[3] = {px, py, pz};
+        const int n = s.num_rays;
+        EmitAllSamples(samples, table.b1.data(), table.b2.data(), p, r.edge1, r.edge2, view.center, ac[2], e1c[2],
+                       e2c[2], magnification_scale, ray_end, ox + n, oy + n, oz + n, dx + n, dy + n, dz + n, tf + n,
+                       magnification + n);
+        *in_view_out = samples;
+        s.num_rays += samples;
+        if (samples >= needed_samples[k]) *cos_incidence = CentroidCosIncidence(r, ax, ay, az, n_dot);
+        return true;
+      }
+    }
+    // Pass 1, branch-free (vectorised): project every sample and classify it, 0 not in the image
+    // or out of range, 1 in the image but too oblique, 2 a ray; and its magnification.
+    int* const state = s.sample_state.data();
+    float* const sample_magnification = s.sample_magnification.data();
+    const float* const b1s = table.b1.data();
+    const float* const b2s = table.b2.data();
+    for (int j = 0; j < samples; ++j) {
+      const float b1 = b1s[j], b2 = b2s[j];
+      const float xc = ac[0] + b1 * e1c[0] + b2 * e2c[0];
+      const float yc = ac[1] + b1 * e1c[1] + b2 * e2c[1];
+      const float zc = ac[2] + b1 * e1c[2] + b2 * e2c[2];
+      const float distance2 = xc * xc + yc * yc + zc * zc;
+      const float inv_z = 1.0f / zc;
+      const float u = ffx * (xc * inv_z) + fcx, v = ffy * (yc * inv_z) + fcy;
+      const int seen = static_cast<int>(zc > 1e-9f) & static_cast<int>(distance2 >= d2_min) &
+                       static_cast<int>(distance2 <= d2_max) & static_cast<int>(u >= 0) & static_cast<int>(v >= 0) &
+                       static_cast<int>(u < width) & static_cast<int>(v < height);
+      state[j] = seen + (seen & static_cast<int>(distance2 <= d2_incidence));
+      sample_magnification[j] = magnification_scale * (inv_z * inv_z * inv_z);
+    }
+    // Pass 2: the rays of the samples that passed, in sample order.
+    int in_view = 0, n = s.num_rays;
+    for (int j = 0; j < samples; ++j) {
+      in_view += state[j] != 0;
+      if (state[j] != 2) continue;
+      const float b1 = b1s[j], b2 = b2s[j];
+      const float wx = px + b1 * r.edge1[0] + b2 * r.edge2[0];
+      const float wy = py + b1 * r.edge1[1] + b2 * r.edge2[1];
+      const float wz = pz + b1 * r.edge1[2] + b2 * r.edge2[2];
+      ox[n] = view.center[0] + wx;
+      oy[n] = view.center[1] + wy;
+      oz[n] = view.center[2] + wz;
+      dx[n] = -wx;
+      dy[n] = -wy;
+      dz[n] = -wz;
+      tf[n] = ray_end;
+      magnification[n] = sample_magnification[j];
+      ++n;
+    }
+    *in_view_out = in_view;
+    // Only a candidate needs its centroid's incidence.
+    if (n - s.num_rays >= needed_samples[k]) *cos_incidence = CentroidCosIncidence(r, ax, ay, az, n_dot);
+    s.num_rays = n;
+    return true;
+  }
+
+  // The triangles of cluster `c` for an undistorted camera. First, over all of them at once
+  // (branch-free, vectorised): facing, and the tests of the centroid, which is the one sample of a
+  // one-sample triangle; then one-sample triangles are finished from those numbers and the others
+  // go through PinholeTriangle.
+  void PinholeCluster(int c, const PinholeView& view, Scratch& s, BlockResult& result) const {
+    const int begin = model.clusters.begin[c], count = model.clusters.begin[c + 1] - begin;
+    const TriangleArrays& arrays = model.arrays;
+    const float* __restrict gx_in = arrays.centroid[0].data() + begin;
+    const float* __restrict gy_in = arrays.centroid[1].data() + begin;
+    const float* __restrict gz_in = arrays.centroid[2].data() + begin;
+    const float* __restrict nx = arrays.normal[0].data() + begin;
+    const float* __restrict ny = arrays.normal[1].data() + begin;
+    const float* __restrict nz = arrays.normal[2].data() + begin;
+    if (static_cast<int>(s.triangle_state.size()) < count) {
+      s.triangle_state.resize(count);
+      s.triangle_n_dot.resize(count);
+      s.triangle_distance2.resize(count);
+      s.triangle_magnification.resize(count);
+    }
+    int* __restrict state = s.triangle_state.data();
+    float* __restrict n_dots = s.triangle_n_dot.data();
+    float* __restrict distances2 = s.triangle_distance2.data();
+    float* __restrict magnifications = s.triangle_magnification.data();
+    const CentroidTests tests{ToFloatBound(min_range2),
+                              ToFloatBound(max_range2),
+                              static_cast<float>(cos2_max_incidence),
+                              static_cast<float>(fx),
+                              static_cast<float>(fy),
+                              static_cast<float>(cx),
+                              static_cast<float>(cy),
+                              static_cast<float>(camera.width_px),
+                              static_cast<float>(camera.height_px),
+                              static_cast<float>(fxfy)};
+    TestCentroids(view, tests, count, gx_in, gy_in, gz_in, nx, ny, nz, state, n_dots, distances2, magnifications);
+    const float cxw = view.center[0], cyw = view.center[1], czw = view.center[2];
+    const float offset = static_cast<float>(options.surface_offset_m);
+    const float ray_end = RayEndFloat();
+    // Room for a ray per one-sample triangle, re-made after each larger triangle (which may grow
+    // the arrays).
+    float* out[8];
+    auto make_room = [&] {
+      s.Reserve(count);
+      for (int d = 0; d < 7; ++d) out[d] = s.ray_arrays[d].data();
+      out[7] = s.magnification.data();
+    };
+    make_room();
+    for (int j = 0; j < count; ++j) {
+      if (state[j] == 0) continue;  // back-facing
+      const int i = begin + j;
+      const int k = arrays.samples_per_side[i];
+      if (k > 1) {
+        const TriangleRecord& record = model.records[i];
+        const int ray_begin = s.num_rays;
+        int in_view = 0;
+        float cos_incidence = 0;
+        const bool tested = PinholeTriangle(record, view, s, &in_view, &cos_incidence);
+        make_room();
+        if (!tested) continue;
+        result.samples_tested += k * k;
+        const int needed = needed_samples[k];
+        const int rays = s.num_rays - ray_begin;
+        if (rays < needed) {
+          // Enough samples in the image but too few at an acceptable incidence: "too oblique".
+          if (in_view >= needed) result.oblique.push_back(record.triangle);
+          s.num_rays = ray_begin;
+          continue;
+        }
+        s.candidates.push_back({record.triangle, ray_begin, rays, k, cos_incidence});
+        continue;
+      }
+      // One sample, the centroid (a view needs it: needed_samples[1] = 1).
+      ++result.samples_tested;
+      if (state[j] == 2) result.oblique.push_back(arrays.triangle[i]);
+      if (state[j] != 3) continue;
+      const int r = s.num_rays++;
+      const float ox = gx_in[j] + offset * nx[j], oy = gy_in[j] + offset * ny[j], oz = gz_in[j] + offset * nz[j];
+      out[0][r] = ox;
+      out[1][r] = oy;
+      out[2][r] = oz;
+      out[3][r] = cxw - ox;
+      out[4][r] = cyw - oy;
+      out[5][r] = czw - oz;
+      out[6][r] = ray_end;
+      out[7][r] = magnifications[j];
+      s.candidates.push_back({arrays.triangle[i], r, 1, 1, n_dots[j] / std::sqrt(distances2[j])});
+    }
+  }
+
   void RunBlock(int block, const Eigen::Matrix3d& camera_from_world, const Eigen::Vector3d& center_m,
-                uint32_t view_index) {
+                const PinholeView& view, uint32_t view_index) {
     BlockResult& result = blocks[block];
     result.observations.clear();
     result.oblique.clear();
@@ -204,8 +640,6 @@ struct VisibilityEvaluator::Impl {
     s.num_rays = 0;
     s.candidates.clear();
     std::vector<Candidate>& candidates = s.candidates;
-    const Eigen::Vector3d mesh_origin_m = caster.mesh().origin_m;
-    const float ray_end = RayEndFloat();
     const TriangleClusters& clusters = model.clusters;
     const int first = block * clusters_per_task;
     const int last = std::min(clusters.NumClusters(), first + clusters_per_task);
@@ -221,85 +655,38 @@ struct VisibilityEvaluator::Impl {
       if (outside) continue;
       // Normal cone: every triangle faces away when the axis is more than 90 deg + the cone's
       // half angle + the sphere's angular radius away from the direction to the camera.
+      // With h the half angle and b = asin(r / distance): slack = h + b < 90 deg when
+      // cos(slack) > 0, and cos(90 deg + slack) = -sin(slack), by the angle-sum formulas.
       const double cluster_distance = sphere.norm();
-      if (cluster_distance > r) {
-        const double slack = clusters.cone_half_angle_rad[c] + std::asin(r / cluster_distance);
-        if (slack < kPi / 2) {
+      if (cluster_distance > r && cone_sin_cos[c][1] > 0) {
+        const double sin_b = r / cluster_distance, cos_b = std::sqrt(1 - sin_b * sin_b);
+        const double sin_h = cone_sin_cos[c][0], cos_h = cone_sin_cos[c][1];
+        if (cos_h * cos_b - sin_h * sin_b > 0) {
           const double cos_axis = clusters.cone_axis[c].dot(center_m - clusters.center_m[c]) / cluster_distance;
-          if (cos_axis < std::cos(kPi / 2 + slack)) continue;
+          if (cos_axis < -(sin_h * cos_b + cos_h * sin_b)) continue;
         }
       }
-      const int frames_end = clusters.begin[c + 1];
-      for (int i = clusters.begin[c]; i < frames_end; ++i) {
+      if (!distorted) {
+        PinholeCluster(c, view, s, result);
+        continue;
+      }
+      for (int i = clusters.begin[c]; i < clusters.begin[c + 1]; ++i) {
         const TriangleFrame& f = model.frames[i];
-        // Frames (184 B) stream from memory on large meshes; fetch a few triangles ahead, also
-        // across a culled gap to the next cluster that is kept.
-        if (i + kPrefetchFrames < static_cast<int>(model.frames.size())) {
-          const char* ahead = reinterpret_cast<const char*>(&model.frames[i + kPrefetchFrames]);
-          for (size_t line = 0; line < sizeof(TriangleFrame); line += 64) __builtin_prefetch(ahead + line);
-        }
-        const int t = f.triangle;
-        if (f.area_m2 <= 0 || f.normal.dot(center_m - f.a_m) <= 0) continue;  // back-facing
-        const int k = f.samples_per_side, samples = k * k;
-        // A triangle of several samples whose corners all lie beyond one side of the frustum (or
-        // behind the camera) has no sample in the image: skip its samples. Every sample is a
-        // convex combination of the corners; the 1e-9 relative slack keeps rounding out of it.
-        if (samples > 1 && OutsideFrustum(f, camera_from_world, center_m, planes)) continue;
-        const int needed = needed_samples[k];
-        const Eigen::Vector3d tc1 = camera_from_world * f.tangent1, tc2 = camera_from_world * f.tangent2;
-        const std::vector<Eigen::Vector2d>& table = SampleTable(k);
         const int ray_begin = s.num_rays;
-        s.Reserve(samples);
-        float* const ox = s.ray_arrays[0].data();
-        float* const oy = s.ray_arrays[1].data();
-        float* const oz = s.ray_arrays[2].data();
-        float* const dx = s.ray_arrays[3].data();
-        float* const dy = s.ray_arrays[4].data();
-        float* const dz = s.ray_arrays[5].data();
-        float* const tf = s.ray_arrays[6].data();
-        double* const magnification = s.magnification.data();
-        result.samples_tested += samples;
         int in_view = 0;
-        for (int j = 0; j < samples; ++j) {
-          const Eigen::Vector3d x = f.a_m + table[j].x() * f.edge1_m + table[j].y() * f.edge2_m;
-          const Eigen::Vector3d to_camera = center_m - x;
-          const double distance2 = to_camera.squaredNorm();
-          if (distance2 < min_range2 || distance2 > max_range2) continue;
-          const Eigen::Vector3d xc = camera_from_world * (-to_camera);
-          if (xc.z() <= 1e-9) continue;
-          const Eigen::Vector2d m(xc.x() / xc.z(), xc.y() / xc.z());
-          if (m.x() < mx_lo || m.x() > mx_hi || m.y() < my_lo || m.y() > my_hi) continue;
-          const Eigen::Vector2d xy = distorted ? camera.distortion.Distort(m) : m;
-          const double u = fx * xy.x() + cx, v = fy * xy.y() + cy;  // Camera::Project
-          if (!(u >= 0 && v >= 0 && u < camera.width_px && v < camera.height_px)) continue;  // Camera::InImage
-          ++in_view;
-          const double n_dot = f.normal.dot(to_camera);  // > 0: the triangle faces the camera
-          if (n_dot * n_dot < cos2_max_incidence * distance2) continue;  // too oblique
-          // Unnormalised direction to the camera centre: t in [0, 1), stopping just short of it.
-          // Formed in double in the proxy frame, then made relative to the mesh origin and rounded.
-          const Eigen::Vector3d origin_m = x + options.surface_offset_m * f.normal;
-          const Eigen::Vector3d direction = center_m - origin_m;
-          const Eigen::Vector3d origin_local = origin_m - mesh_origin_m;
-          const int r = s.num_rays++;
-          ox[r] = static_cast<float>(origin_local.x());
-          oy[r] = static_cast<float>(origin_local.y());
-          oz[r] = static_cast<float>(origin_local.z());
-          dx[r] = static_cast<float>(direction.x());
-          dy[r] = static_cast<float>(direction.y());
-          dz[r] = static_cast<float>(direction.z());
-          tf[r] = ray_end;
-          magnification[r] = Magnification(m, xc.z(), tc1, tc2);
-        }
+        float cos_incidence = 0;
+        if (!ExactTriangle(f, camera_from_world, center_m, planes, s, &in_view, &cos_incidence)) continue;
+        const int k = f.samples_per_side;
+        result.samples_tested += k * k;
+        const int needed = needed_samples[k];
         const int count = s.num_rays - ray_begin;
         if (count < needed) {
           // Enough samples in the image but too few at an acceptable incidence: "too oblique".
-          if (in_view >= needed) result.oblique.push_back(static_cast<uint32_t>(t));
+          if (in_view >= needed) result.oblique.push_back(static_cast<uint32_t>(f.triangle));
           s.num_rays = ray_begin;
           continue;
         }
-        const Eigen::Vector3d to_centroid = center_m - f.centroid_m;
-        candidates.push_back({static_cast<uint32_t>(t), ray_begin, count, k,
-                              static_cast<float>(f.normal.dot(to_centroid) / to_centroid.norm())});
+        candidates.push_back({static_cast<uint32_t>(f.triangle), ray_begin, count, k, cos_incidence});
       }
     }
     if (s.num_rays == 0) return;
@@ -345,7 +732,33 @@ void VisibilityEvaluator::EvaluateView(const CameraPose& pose, uint32_t view_ind
   const Eigen::Isometry3d world_from_camera = WorldFromCamera(pose);
   const Eigen::Matrix3d camera_from_world = world_from_camera.linear().transpose();
   const Eigen::Vector3d center_m = world_from_camera.translation();
-  tbb::parallel_for(0, num_blocks, [&](int block) { impl.RunBlock(block, camera_from_world, center_m, view_index); });
+  PinholeView view;
+  const Eigen::Vector3d center_local = center_m - impl.model.local_origin_m;
+  for (int i = 0; i < 3; ++i) {
+    view.center[i] = static_cast<float>(center_local[i]);
+    for (int j = 0; j < 3; ++j) view.r[i][j] = static_cast<float>(camera_from_world(i, j));
+  }
+  const Eigen::Vector3d planes[4] = {
+      Eigen::Vector3d(1, 0, -impl.mx_hi).normalized(), Eigen::Vector3d(-1, 0, impl.mx_lo).normalized(),
+      Eigen::Vector3d(0, 1, -impl.my_hi).normalized(), Eigen::Vector3d(0, -1, impl.my_lo).normalized()};
+  for (int p = 0; p < 4; ++p) {
+    for (int j = 0; j < 3; ++j) view.planes[p][j] = static_cast<float>(planes[p][j]);
+  }
+  // Blocks whose sphere lies outside the frustum or the range hold no visible cluster: the same
+  // tests as for a cluster (RunBlock), serially over the blocks, so that only live blocks become
+  // tasks.
+  impl.live_blocks.clear();
+  for (int block = 0; block < num_blocks; ++block) {
+    const Eigen::Vector3d sphere = camera_from_world * (impl.block_center_m[block] - center_m);
+    const double r = impl.block_radius_m[block];
+    if (sphere.z() < -r || sphere.norm() - r > impl.options.max_range_m) continue;
+    bool outside = false;
+    for (const Eigen::Vector3d& plane : planes) outside = outside || plane.dot(sphere) > r;
+    if (!outside) impl.live_blocks.push_back(block);
+  }
+  tbb::parallel_for(0, static_cast<int>(impl.live_blocks.size()), [&](int live) {
+    impl.RunBlock(impl.live_blocks[live], camera_from_world, center_m, view, view_index);
+  });
   if (log->oblique_views.size() != impl.model.frames.size()) log->oblique_views.assign(impl.model.frames.size(), 0);
   // (A log that grows by reallocation gets the hint for its new storage at the next view.)
   const std::vector<Observation>& observations = log->observations;
@@ -355,7 +768,8 @@ void VisibilityEvaluator::EvaluateView(const CameraPose& pose, uint32_t view_ind
     impl.advised_log = observations.data();
   }
   // Concatenating in block order keeps the log independent of the thread count.
-  for (const BlockResult& block : impl.blocks) {
+  for (const int live : impl.live_blocks) {
+    const BlockResult& block = impl.blocks[live];
     log->observations.insert(log->observations.end(), block.observations.begin(), block.observations.end());
     for (uint32_t t : block.oblique) {
       if (log->oblique_views[t] < UINT16_MAX) ++log->oblique_views[t];
