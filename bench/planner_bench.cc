@@ -53,6 +53,12 @@ int main(int argc, char** argv) {
     std::printf("buildings %d, line objects %d, strips %zu, viewpoints %d, warnings %zu\n",
                 object.value("buildings", 0), object.value("line_objects", 0), plan.strips.size(),
                 plan.NumViewpoints(), plan.warnings.size());
+    if (plan.stats.contains("gap_filling")) {
+      const nlohmann::json& gaps = plan.stats["gap_filling"];
+      std::printf("gap filling: %d viewpoints added in %d rounds (%d candidates), target coverage %.1f %% -> %.1f %%\n",
+                  gaps.value("viewpoints_added", 0), gaps.value("rounds", 0), gaps.value("candidates", 0),
+                  100 * gaps.value("coverage_before", 0.0), 100 * gaps.value("coverage_after", 0.0));
+    }
     return seconds(t2, t3) < 10.0 ? 0 : 2;
   } catch (const std::exception& error) {
     std::fprintf(stderr, "bench_planner: %s\n", error.what());

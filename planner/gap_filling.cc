@@ -85,6 +85,20 @@ class GapFiller {
     options_in.show_progress = false;
     eval_options_ = evaluation::ResolveOptions(*plan, options_in);
     report_visible_fraction_ = eval_options_.visibility.min_visible_fraction;
+    // Coverage counts only views at the GSD limit or finer, and a view's GSD at a point is at
+    // least its depth / f_px, the depth at least the distance times the cosine of the image's
+    // half-diagonal field of view: views farther than that cannot count, so neither the plan's
+    // nor a candidate's are traced beyond it (a district's views otherwise reach 10 d).
+    const Camera& camera = plan->camera;
+    double corner = 0.0;
+    for (double u : {0.0, static_cast<double>(camera.width_px)}) {
+      for (double v : {0.0, static_cast<double>(camera.height_px)}) {
+        corner = std::max(corner, std::hypot((u - camera.cx_px) / camera.FxPx(), (v - camera.cy_px) / camera.FyPx()));
+      }
+    }
+    const double gsd_limit = (1.0 + eval_options_.spec.gsd_tolerance) * plan->requirements.gsd_m;
+    const double reach = 1.05 * gsd_limit * std::max(camera.FxPx(), camera.FyPx()) * std::sqrt(1.0 + corner * corner);
+    eval_options_.visibility.max_range_m = std::min(eval_options_.visibility.max_range_m, reach);
     eval_options_.visibility.min_visible_fraction =
         std::max(eval_options_.visibility.min_visible_fraction, options.min_visible_fraction);
     model_ = evaluation::BuildSurfaceModel(mesh, eval_options_.spec.samples_per_m2);

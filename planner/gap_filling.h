@@ -28,7 +28,7 @@ namespace nook::planner {
 struct GapFillingOptions {
   bool enabled = true;
   int max_rounds = 4;
-  int max_patches_per_round = 48;   // largest uncovered patches get candidates first
+  int max_patches_per_round = 400;  // largest uncovered patches get candidates first
   double patch_radius_fraction = 0.25;   // of the footprint height H
   double patch_max_angle_deg = 30.0;     // normals within this of the patch seed's
   std::vector<double> tilts_deg = {0.0, 30.0, 55.0};  // candidate cones about the patch normal

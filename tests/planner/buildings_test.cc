@@ -137,7 +137,7 @@ TEST(Delft, AutoExtractionCoversTheFacades) {
             << " viewpoints, min clearance " << clearance << " m, facades " << coverage.area_m2
             << " m2 seen: " << 100 * coverage.Fraction() << " %, " << plan.warnings.size() << " warnings\n";
   EXPECT_GE(clearance, mission.requirements.min_clearance_m);
-  EXPECT_GE(coverage.Fraction(), 0.75);  // measured 77.2 %; the goal of 95 % is not met yet
+  EXPECT_GE(coverage.Fraction(), 0.95);
 }
 
 }  // namespace

@@ -26,9 +26,18 @@
 #include "core/plan.h"
 #include "core/pose.h"
 #include "core/ray_caster.h"
+#include "planner/planner.h"
 #include "tests/test_support.h"
 
 namespace nook::testing {
+
+// Planner options for tests of the strips themselves (Eq. 1 and 2 counts, positions): no gap
+// filling shots on top.
+inline planner::PlannerOptions StripsOnly() {
+  planner::PlannerOptions options;
+  options.gap_filling.enabled = false;
+  return options;
+}
 
 // Appends quad a-b-c-d (counter-clockwise seen from outside) as two triangles; returns the first
 // triangle's index.
