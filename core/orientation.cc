@@ -10,7 +10,7 @@
 namespace nook {
 namespace {
 
-constexpr int kSphereDirections = 32;
+constexpr int kSphereDirections = 64;
 constexpr double kMinCosNormal = 0.1;  // directions within ~84 degrees of the side's normal
 constexpr double kOffsetM = 0.005;     // rays start this far off the face (float BVH)
 
@@ -29,6 +29,9 @@ std::vector<Eigen::Vector3d> SphereDirections(int count) {
 bool SideOpen(const RayCaster& caster, const Eigen::Vector3d* points, int count, const Eigen::Vector3d& normal,
               const std::vector<Eigen::Vector3d>& sphere) {
   for (int p = 0; p < count; ++p) {
+    if (!caster.Occluded({points[p] + kOffsetM * normal, normal, 0.0, std::numeric_limits<double>::infinity()})) {
+      return true;  // straight out
+    }
     for (const Eigen::Vector3d& d : sphere) {
       if (d.dot(normal) < kMinCosNormal) continue;
       const Ray ray{points[p] + kOffsetM * normal, d, 0.0, std::numeric_limits<double>::infinity()};

@@ -33,6 +33,7 @@ std::vector<float> ExposedFractions(const SurfaceModel& model, const RayCaster& 
       const TriangleFrame& f = model.frames[i];
       if (!(f.area_m2 > 0)) continue;
       hemisphere.clear();
+      hemisphere.push_back(f.normal);  // straight out first: most exposed samples escape at once
       for (const Eigen::Vector3d& d : sphere) {
         if (d.dot(f.normal) >= options.min_cos_normal) hemisphere.push_back(d);
       }

@@ -3,9 +3,9 @@
 // the eave below, faces inside a closed solid, the hidden halves of intersecting parts of a BIM or
 // CityGML model. Counting it in the target would make full coverage impossible for any plan.
 //
-// A sample is exposed when at least one of a fixed set of directions over its normal's hemisphere
-// (a Fibonacci sphere, directions within ~84 degrees of the normal) leaves the model without
-// hitting anything. The evaluation keeps a triangle in the target only when its exposed fraction
+// A sample is exposed when its normal, or one of a fixed set of directions over its normal's
+// hemisphere (a Fibonacci sphere, directions within ~84 degrees of the normal), leaves the model
+// without hitting anything. The evaluation keeps a triangle in the target only when its exposed fraction
 // reaches min_visible_fraction: a view must see that fraction of its samples to count
 // (docs/evaluation.md "Target surface").
 #pragma once
@@ -19,7 +19,7 @@
 namespace nook::evaluation {
 
 struct ExposureOptions {
-  int sphere_directions = 32;  // of which about half lie over each sample's hemisphere
+  int sphere_directions = 64;  // of which about half lie over each sample's hemisphere, plus the normal
   double min_cos_normal = 0.1;
   double offset_m = 0.005;     // rays start this far off the surface (float BVH)
 };

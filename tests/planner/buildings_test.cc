@@ -3,7 +3,8 @@
 // viewpoint keeps the clearance; the facades are seen by >= 2 viewpoints at <= 1.25 x the GSD.
 //
 // GSD as formats.md defines it (sqrt(A_world / A_image_px), planner_test_util.h); the stricter
-// worst-direction figure is printed beside it. The Ingolstadt walls are more than half wound
+// worst-direction figure is printed beside it. Only surface open to the outside counts (a wall
+// behind an attached bay or a window pane is seen by no camera); the figure counting it is printed. The Ingolstadt walls are more than half wound
 // inwards in the source; LoadMesh turns them round (core/orientation.h), and gap filling
 // (planner/gap_filling.h) adds the shots that the strips leave out.
 #include <gtest/gtest.h>
@@ -89,11 +90,7 @@ TEST_P(IngolstadtTest, FootprintAutoKeepsClearanceAndCoversTheFacades) {
   constexpr double kGsd = 0.005;
   const double free_m = 2 * 3.0 + 0.5;  // a camera keeping the default clearance from both walls
   const std::vector<int> facades = PhotographableFacades(mesh, caster, free_m);
-  // The goal is 97 %. House 4018267 reaches 95.7 %: about 30 m2 of its walls are free
-  // along their normal (so this test counts them) but outside the evaluation's target (its
-  // exposure test finds no open direction over most of their samples' hemisphere), so gap filling
-  // does not aim at them.
-  const double goal = GetParam() == "4018267" ? 0.95 : 0.97;
+  const double goal = 0.97;
   struct Case {
     const char* label;
     json object;
@@ -103,14 +100,17 @@ TEST_P(IngolstadtTest, FootprintAutoKeepsClearanceAndCoversTheFacades) {
     const Mission mission = RealMission(testing::MakeTempDir("planner_ingolstadt"), obj, json::array({c.object}), kGsd);
     const Plan plan = planner::PlanMission(mission, mesh, caster);
     const double clearance = testing::MinClearance(plan, caster);
-    const testing::CoverageResult coverage =
+    const testing::CoverageResult coverage = testing::SeenCoverage(
+        mesh, caster, facades, mission.camera, testing::PosesOf(plan), kGsd, 1.25, 2, 4.0, nullptr, false, true);
+    const testing::CoverageResult strict = testing::SeenCoverage(
+        mesh, caster, facades, mission.camera, testing::PosesOf(plan), kGsd, 1.25, 2, 4.0, nullptr, true, true);
+    const testing::CoverageResult all =
         testing::SeenCoverage(mesh, caster, facades, mission.camera, testing::PosesOf(plan), kGsd);
-    const testing::CoverageResult strict = testing::SeenCoverage(mesh, caster, facades, mission.camera,
-                                                                 testing::PosesOf(plan), kGsd, 1.25, 2, 4.0, nullptr, true);
     std::cout << "Ingolstadt " << GetParam() << " (" << c.label << "): " << plan.strips.size() << " strips, "
-              << plan.NumViewpoints() << " viewpoints, min clearance " << clearance << " m, facades "
+              << plan.NumViewpoints() << " viewpoints, min clearance " << clearance << " m, open facades "
               << coverage.area_m2 << " m2 seen: " << 100 * coverage.Fraction() << " % (worst-direction GSD: "
-              << 100 * strict.Fraction() << " %)\n";
+              << 100 * strict.Fraction() << " %; counting hidden surface too: " << 100 * all.Fraction() << " % of "
+              << all.area_m2 << " m2)\n";
     EXPECT_GE(clearance, mission.requirements.min_clearance_m) << c.label;
     EXPECT_GE(coverage.Fraction(), goal) << c.label;
   }
@@ -130,8 +130,8 @@ TEST(Delft, AutoExtractionCoversTheFacades) {
   const double clearance = testing::MinClearance(plan, caster);
   const double free_m = 2 * mission.requirements.min_clearance_m + 0.5;
   const std::vector<int> facades = PhotographableFacades(mesh, caster, free_m);
-  const testing::CoverageResult coverage =
-      testing::SeenCoverage(mesh, caster, facades, mission.camera, testing::PosesOf(plan), kGsd, 1.25, 2, 1.0);
+  const testing::CoverageResult coverage = testing::SeenCoverage(
+      mesh, caster, facades, mission.camera, testing::PosesOf(plan), kGsd, 1.25, 2, 1.0, nullptr, false, true);
   std::cout << "Delft auto: " << plan.objects[0]["buildings"] << " buildings, " << plan.objects[0]["line_objects"]
             << " line objects, " << plan.strips.size() << " strips, " << plan.NumViewpoints()
             << " viewpoints, min clearance " << clearance << " m, facades " << coverage.area_m2

@@ -165,7 +165,8 @@ struct CoverageResult {
 inline CoverageResult SeenCoverage(const Mesh& mesh, const RayCaster& caster, const std::vector<int>& triangles,
                                    const Camera& camera, const std::vector<CameraPose>& poses, double gsd_m,
                                    double gsd_tolerance = 1.25, int min_views = 2, double samples_per_m2 = 4.0,
-                                   std::vector<Eigen::Vector3d>* uncovered = nullptr, bool worst_direction = false) {
+                                   std::vector<Eigen::Vector3d>* uncovered = nullptr, bool worst_direction = false,
+                                   bool open_samples_only = false) {
   struct Sample {
     Eigen::Vector3d point, normal;
     double weight;
@@ -188,6 +189,33 @@ inline CoverageResult SeenCoverage(const Mesh& mesh, const RayCaster& caster, co
       }
       samples.push_back({a + r1 * (b - a) + r2 * (c - a), mesh.FaceNormal(t), area / count});
     }
+  }
+  if (open_samples_only) {
+    // Surface no camera anywhere can see (behind an attached bay, under a window pane, inside a
+    // wall) is not asked of any plan: keep the samples from which the normal or one of the 26
+    // grid directions over its hemisphere leaves the model.
+    std::vector<Eigen::Vector3d> directions;
+    for (int x = -1; x <= 1; ++x) {
+      for (int y = -1; y <= 1; ++y) {
+        for (int z = -1; z <= 1; ++z) {
+          if (x != 0 || y != 0 || z != 0) directions.push_back(Eigen::Vector3d(x, y, z).normalized());
+        }
+      }
+    }
+    std::vector<Sample> open;
+    result.area_m2 = 0.0;
+    for (const Sample& sample : samples) {
+      bool escapes = false;
+      for (size_t k = 0; k <= directions.size() && !escapes; ++k) {
+        const Eigen::Vector3d d = k == directions.size() ? sample.normal : directions[k];
+        if (d.dot(sample.normal) < 0.1) continue;
+        escapes = !caster.Occluded({sample.point + sample.normal * 0.005, d, 0.0, 1e9});
+      }
+      if (!escapes) continue;
+      open.push_back(sample);
+      result.area_m2 += sample.weight;
+    }
+    samples = std::move(open);
   }
   result.samples = static_cast<int>(samples.size());
   std::vector<Eigen::Isometry3d> frames;
