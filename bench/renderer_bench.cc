@@ -12,12 +12,12 @@
 //   minimal    reference only: positions-only program, one draw, single-sample RGBA8, readback.
 //
 // nook / same_work is nook's own overhead (goal >= 0.8); nook / minimal also contains the GPU cost
-// of textures, shading, sRGB and MSAA. Each loop runs `rounds` rounds of a few frames, interleaved
-// with the others, and keeps its best round, so a burst of load on a shared machine hurts all three
-// alike. The first frame of same_work is compared with nook's image (max_diff, 0 = identical).
+// of textures, shading, sRGB and MSAA. The loops take turns frame by frame for `rounds` rounds and
+// each keeps its fastest frame, so a burst of load on a shared machine hurts none of them (the
+// 1-minute load average is printed before and after). The first frame of same_work is compared with nook's image (max_diff, 0 = identical).
 //
 // usage: bench_renderer [path/to/tower.obj [rounds [filter]]]
-//   defaults: assets/tower/tower.obj, 3 rounds; filter keeps the rows whose "scene WxH backend"
+//   defaults: assets/tower/tower.obj, 6 rounds; filter keeps the rows whose "scene WxH backend"
 //   contains it (e.g. "tower 5472", "egl").
 #include <algorithm>
 #include <chrono>
@@ -237,7 +237,7 @@ class SameWorkLoop : public GlLoop {
   GLint has_texture_ = -1, diffuse_ = -1;
 };
 
-// Seconds per frame of the best of `rounds` rounds; the three loops' rounds interleave.
+// Seconds of the fastest frame of each loop; the loops take turns frame by frame.
 struct Timings {
   double nook = 1e30, nook_new = 1e30, same_work = 1e30, minimal = 1e30;
 };
@@ -248,14 +248,27 @@ double SecondsPerFrame(const std::function<void()>& frame, int frames) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() / frames;
 }
 
+// The 1-minute load average ("?" where /proc/loadavg cannot be read).
+std::string LoadAverage() {
+  std::FILE* file = std::fopen("/proc/loadavg", "r");
+  if (!file) return "?";
+  double load = 0;
+  const bool ok = std::fscanf(file, "%lf", &load) == 1;
+  std::fclose(file);
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.2f", load);
+  return ok ? text : "?";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   std::vector<std::pair<std::string, Mesh>> scenes;
   const fs::path tower = argc > 1 ? fs::path(argv[1]) : fs::path("assets/tower/tower.obj");
-  const int rounds = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
+  const int rounds = argc > 2 ? std::max(1, std::atoi(argv[2])) : 6;
   const std::string filter = argc > 3 ? argv[3] : "";
+  const std::string load_before = LoadAverage();
   if (fs::exists(tower)) {
     scenes.emplace_back("tower", LoadMesh(tower));
   } else {
@@ -296,7 +309,7 @@ int main(int argc, char** argv) {
           }
           minimal.MakeCurrent();
           minimal.Frame();
-          const int frames = camera.width_px > 2000 ? 2 : 6;
+          const int frames = 1;
           Timings best;
           for (int round = 0; round < rounds; ++round) {
             best.nook = std::min(best.nook, SecondsPerFrame([&] { renderer.Render(camera, view, RenderRequest{}, &image); }, frames));
@@ -319,7 +332,7 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("nook/same = nook / same_work (same GL work without nook; goal >= 0.8); nook/min = nook / minimal "
-              "(untextured, single-sample, one draw); best of %d rounds each. Devices:\n%s",
-              rounds, devices.c_str());
+              "(untextured, single-sample, one draw); fastest of %d frames each. Load average %s -> %s. Devices:\n%s",
+              rounds, load_before.c_str(), LoadAverage().c_str(), devices.c_str());
   return 0;
 }
