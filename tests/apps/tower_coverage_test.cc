@@ -11,6 +11,7 @@
 #include "planner/baselines.h"
 #include "planner/flight_path.h"
 #include "planner/planner.h"
+#include "tests/planner/planner_test_util.h"
 #include "tests/test_support.h"
 
 namespace nook {
@@ -98,6 +99,30 @@ TEST_F(TowerMission, GapFillingShotsAreSafeSeeingAndReachable) {
   }
   EXPECT_GT(fills, 0);
   EXPECT_EQ(fills, plan.stats.at("gap_filling").at("viewpoints_added").get<int>());
+}
+
+// Issue #3: `auto` on the bundled tower produces line objects whose strips (with gap filling)
+// cover >= 95 % of the facade area: near-vertical surface open to the outside, seen by >= 2
+// viewpoints at <= 1.25 x the GSD (tests/planner/planner_test_util.h, independent of the evaluation).
+TEST_F(TowerMission, AutoExtractionCoversTheFacades) {
+  nlohmann::json document = mission_->raw;
+  document["proxy"]["path"] = mission_->proxy.path.string();
+  document["objects"] = nlohmann::json::array({{{"type", "auto"}}});
+  const Mission mission = ParseMission(document, mission_->file);
+  const Plan plan = planner::PlanMission(mission, *mesh_, *caster_);
+  ASSERT_GT(plan.objects[0].value("line_objects", 0), 0);
+  std::vector<int> facades;
+  for (int t = 0; t < mesh_->NumTriangles(); ++t) {
+    if (mesh_->TriangleArea(t) > 0 && std::abs(mesh_->FaceNormal(t).z()) < 0.3) facades.push_back(t);
+  }
+  const testing::CoverageResult coverage =
+      testing::SeenCoverage(*mesh_, *caster_, facades, mission.camera, testing::PosesOf(plan),
+                            mission.requirements.gsd_m, 1.25, 2, 4.0, nullptr, false, true);
+  std::printf("tower auto: %d line objects, %d viewpoints, open facades %.1f m2 seen: %.2f %%\n",
+              plan.objects[0].value("line_objects", 0), plan.NumViewpoints(), coverage.area_m2,
+              100 * coverage.Fraction());
+  EXPECT_GE(coverage.Fraction(), 0.95);
+  EXPECT_GE(testing::MinClearance(plan, *caster_), mission.requirements.min_clearance_m);
 }
 
 TEST_F(TowerMission, PlanIsDeterministic) {
