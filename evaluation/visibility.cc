@@ -5,6 +5,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
@@ -70,11 +74,13 @@ struct CentroidTests {
 // Facing and the tests of one sample at the centroid of each of `count` triangles, branch-free so
 // that it vectorises (a free function with restrict pointers: GCC does not vectorise it as a
 // member). state: 0 back-facing, 1 not in the image or out of range, 2 in the image but too
-// oblique, 3 passes every test but occlusion. Also n . (C - X), |C - X|^2 and the magnification.
+// oblique, 3 passes every test but occlusion. Also n . (C - X), |C - X|^2, the magnification and
+// its inverse (A_world / A_px, the squared GSD of a one-sample triangle).
 void TestCentroids(const PinholeView& view, const CentroidTests& t, int count, const float* __restrict gx_in,
                    const float* __restrict gy_in, const float* __restrict gz_in, const float* __restrict nx,
                    const float* __restrict ny, const float* __restrict nz, int* __restrict state,
-                   float* __restrict n_dots, float* __restrict distances2, float* __restrict magnifications) {
+                   float* __restrict n_dots, float* __restrict distances2, float* __restrict magnifications,
+                   float* __restrict inverse_magnifications) {
   const float cxw = view.center[0], cyw = view.center[1], czw = view.center[2];
   const float r00 = view.r[0][0], r01 = view.r[0][1], r02 = view.r[0][2];
   const float r10 = view.r[1][0], r11 = view.r[1][1], r12 = view.r[1][2];
@@ -99,6 +105,7 @@ void TestCentroids(const PinholeView& view, const CentroidTests& t, int count, c
     n_dots[j] = n_dot;
     distances2[j] = distance2;
     magnifications[j] = fxfy * n_dot * (inv_z * inv_z * inv_z);
+    inverse_magnifications[j] = zc * zc * zc / (fxfy * n_dot);
   }
 }
 
@@ -129,6 +136,17 @@ void EmitAllSamples(int samples, const float* __restrict b1s, const float* __res
   }
 }
 
+// Square roots of v[0, n) in place, four at a time where SSE2 is available (sqrtps and sqrtss are
+// both correctly rounded, so every path gives the same bits; std::sqrt alone does not vectorise
+// while it may set errno).
+void SqrtInPlace(float* v, int n) {
+  int j = 0;
+#if defined(__SSE2__)
+  for (; j + 4 <= n; j += 4) _mm_storeu_ps(v + j, _mm_sqrt_ps(_mm_loadu_ps(v + j)));
+#endif
+  for (; j < n; ++j) v[j] = std::sqrt(v[j]);
+}
+
 // Occlusion rays end at this fraction of the way to the camera centre (1e-4 x 100 m = 1 cm short).
 constexpr double kRayEndFraction = 1.0 - 1e-4;
 
@@ -143,6 +161,7 @@ struct Candidate {
   uint32_t triangle;
   int ray_begin, ray_count, samples_per_side;
   float cos_incidence;
+  float gsd_m = 0;  // of a one-sample triangle, when its ray is not occluded (ray_count 1)
 };
 
 // Per-thread buffers of one task (a block of clusters). The ray arrays are structure-of-arrays in
@@ -156,7 +175,7 @@ struct Scratch {
   // in the image or out of range, 2 in the image but too oblique, 3 a ray), n . (C - X), |C - X|^2
   // and magnification at the centroid.
   std::vector<int> triangle_state;
-  std::vector<float> triangle_n_dot, triangle_distance2, triangle_magnification;
+  std::vector<float> triangle_n_dot, triangle_distance, triangle_magnification, triangle_gsd;
   // Per-sample temporaries of one triangle (pinhole loop).
   std::vector<int> sample_state = std::vector<int>(kMaxSamplesPerSide * kMaxSamplesPerSide);
   std::vector<float> sample_magnification = std::vector<float>(kMaxSamplesPerSide * kMaxSamplesPerSide);
@@ -180,7 +199,6 @@ struct Scratch {
 
 struct BlockResult {
   std::vector<Observation> observations;
-  std::vector<uint32_t> oblique;
   int64_t rays = 0;
   int64_t samples_tested = 0;
 };
@@ -229,6 +247,14 @@ struct VisibilityEvaluator::Impl {
   std::vector<Eigen::Vector3d> block_center_m;
   std::vector<double> block_radius_m;
   std::vector<int> live_blocks;  // of this view: blocks whose sphere passed
+  // The log's per-triangle count of views rejected only by incidence, counted by the blocks
+  // directly (a triangle belongs to one block, so no two tasks write the same counter).
+  uint16_t* oblique_views = nullptr;
+
+  void CountOblique(uint32_t triangle) const {
+    uint16_t& count = oblique_views[triangle];
+    if (count < UINT16_MAX) ++count;
+  }
   tbb::enumerable_thread_specific<Scratch> scratch;
   const void* advised_log = nullptr;  // observation storage already given the huge-page hint
 
@@ -557,13 +583,15 @@ struct VisibilityEvaluator::Impl {
     if (static_cast<int>(s.triangle_state.size()) < count) {
       s.triangle_state.resize(count);
       s.triangle_n_dot.resize(count);
-      s.triangle_distance2.resize(count);
+      s.triangle_distance.resize(count);
       s.triangle_magnification.resize(count);
+      s.triangle_gsd.resize(count);
     }
     int* __restrict state = s.triangle_state.data();
     float* __restrict n_dots = s.triangle_n_dot.data();
-    float* __restrict distances2 = s.triangle_distance2.data();
+    float* __restrict distances = s.triangle_distance.data();
     float* __restrict magnifications = s.triangle_magnification.data();
+    float* __restrict gsds = s.triangle_gsd.data();
     const CentroidTests tests{ToFloatBound(min_range2),
                               ToFloatBound(max_range2),
                               static_cast<float>(cos2_max_incidence),
@@ -574,7 +602,10 @@ struct VisibilityEvaluator::Impl {
                               static_cast<float>(camera.width_px),
                               static_cast<float>(camera.height_px),
                               static_cast<float>(fxfy)};
-    TestCentroids(view, tests, count, gx_in, gy_in, gz_in, nx, ny, nz, state, n_dots, distances2, magnifications);
+    TestCentroids(view, tests, count, gx_in, gy_in, gz_in, nx, ny, nz, state, n_dots, distances, magnifications,
+                  gsds);
+    SqrtInPlace(distances, count);
+    SqrtInPlace(gsds, count);
     const float cxw = view.center[0], cyw = view.center[1], czw = view.center[2];
     const float offset = static_cast<float>(options.surface_offset_m);
     const float ray_end = RayEndFloat();
@@ -587,53 +618,56 @@ struct VisibilityEvaluator::Impl {
       out[7] = s.magnification.data();
     };
     make_room();
+    int n = s.num_rays;
+    int64_t samples_tested = 0;
     for (int j = 0; j < count; ++j) {
       if (state[j] == 0) continue;  // back-facing
       const int i = begin + j;
       const int k = arrays.samples_per_side[i];
       if (k > 1) {
         const TriangleRecord& record = model.records[i];
-        const int ray_begin = s.num_rays;
+        s.num_rays = n;
         int in_view = 0;
         float cos_incidence = 0;
         const bool tested = PinholeTriangle(record, view, s, &in_view, &cos_incidence);
         make_room();
         if (!tested) continue;
-        result.samples_tested += k * k;
+        samples_tested += k * k;
         const int needed = needed_samples[k];
-        const int rays = s.num_rays - ray_begin;
+        const int rays = s.num_rays - n;
         if (rays < needed) {
           // Enough samples in the image but too few at an acceptable incidence: "too oblique".
-          if (in_view >= needed) result.oblique.push_back(record.triangle);
-          s.num_rays = ray_begin;
-          continue;
+          if (in_view >= needed) CountOblique(record.triangle);
+          continue;  // (its rays are dropped: n stays)
         }
-        s.candidates.push_back({record.triangle, ray_begin, rays, k, cos_incidence});
+        s.candidates.push_back({record.triangle, n, rays, k, cos_incidence});
+        n = s.num_rays;
         continue;
       }
       // One sample, the centroid (a view needs it: needed_samples[1] = 1).
-      ++result.samples_tested;
-      if (state[j] == 2) result.oblique.push_back(arrays.triangle[i]);
+      ++samples_tested;
+      if (state[j] == 2) CountOblique(arrays.triangle[i]);
       if (state[j] != 3) continue;
-      const int r = s.num_rays++;
       const float ox = gx_in[j] + offset * nx[j], oy = gy_in[j] + offset * ny[j], oz = gz_in[j] + offset * nz[j];
-      out[0][r] = ox;
-      out[1][r] = oy;
-      out[2][r] = oz;
-      out[3][r] = cxw - ox;
-      out[4][r] = cyw - oy;
-      out[5][r] = czw - oz;
-      out[6][r] = ray_end;
-      out[7][r] = magnifications[j];
-      s.candidates.push_back({arrays.triangle[i], r, 1, 1, n_dots[j] / std::sqrt(distances2[j])});
+      out[0][n] = ox;
+      out[1][n] = oy;
+      out[2][n] = oz;
+      out[3][n] = cxw - ox;
+      out[4][n] = cyw - oy;
+      out[5][n] = czw - oz;
+      out[6][n] = ray_end;
+      out[7][n] = magnifications[j];
+      s.candidates.push_back({arrays.triangle[i], n, 1, 1, n_dots[j] / distances[j], gsds[j]});
+      ++n;
     }
+    s.num_rays = n;
+    result.samples_tested += samples_tested;
   }
 
   void RunBlock(int block, const Eigen::Matrix3d& camera_from_world, const Eigen::Vector3d& center_m,
                 const PinholeView& view, uint32_t view_index) {
     BlockResult& result = blocks[block];
     result.observations.clear();
-    result.oblique.clear();
     result.rays = 0;
     result.samples_tested = 0;
     Scratch& s = scratch.local();
@@ -682,7 +716,7 @@ struct VisibilityEvaluator::Impl {
         const int count = s.num_rays - ray_begin;
         if (count < needed) {
           // Enough samples in the image but too few at an acceptable incidence: "too oblique".
-          if (in_view >= needed) result.oblique.push_back(static_cast<uint32_t>(f.triangle));
+          if (in_view >= needed) CountOblique(static_cast<uint32_t>(f.triangle));
           s.num_rays = ray_begin;
           continue;
         }
@@ -698,6 +732,12 @@ struct VisibilityEvaluator::Impl {
     if (options.ray_observer) options.ray_observer(batch);
     result.rays = s.num_rays;
     for (const Candidate& candidate : candidates) {
+      if (candidate.ray_count == 1 && candidate.gsd_m > 0) {  // the one-sample fast path
+        if (!s.occluded[candidate.ray_begin]) {
+          result.observations.push_back({candidate.triangle, view_index, candidate.gsd_m, candidate.cos_incidence});
+        }
+        continue;
+      }
       int visible = 0;
       double magnification = 0.0;
       for (int j = candidate.ray_begin; j < candidate.ray_begin + candidate.ray_count; ++j) {
@@ -756,10 +796,11 @@ void VisibilityEvaluator::EvaluateView(const CameraPose& pose, uint32_t view_ind
     for (const Eigen::Vector3d& plane : planes) outside = outside || plane.dot(sphere) > r;
     if (!outside) impl.live_blocks.push_back(block);
   }
+  if (log->oblique_views.size() != impl.model.frames.size()) log->oblique_views.assign(impl.model.frames.size(), 0);
+  impl.oblique_views = log->oblique_views.data();
   tbb::parallel_for(0, static_cast<int>(impl.live_blocks.size()), [&](int live) {
     impl.RunBlock(impl.live_blocks[live], camera_from_world, center_m, view, view_index);
   });
-  if (log->oblique_views.size() != impl.model.frames.size()) log->oblique_views.assign(impl.model.frames.size(), 0);
   // (A log that grows by reallocation gets the hint for its new storage at the next view.)
   const std::vector<Observation>& observations = log->observations;
   constexpr size_t kHintBytes = size_t{8} << 20;  // worth a hint from a few huge pages on
@@ -771,9 +812,6 @@ void VisibilityEvaluator::EvaluateView(const CameraPose& pose, uint32_t view_ind
   for (const int live : impl.live_blocks) {
     const BlockResult& block = impl.blocks[live];
     log->observations.insert(log->observations.end(), block.observations.begin(), block.observations.end());
-    for (uint32_t t : block.oblique) {
-      if (log->oblique_views[t] < UINT16_MAX) ++log->oblique_views[t];
-    }
     log->rays += block.rays;
     log->samples_tested += block.samples_tested;
   }
