@@ -14,17 +14,6 @@ constexpr int kSphereDirections = 64;
 constexpr double kMinCosNormal = 0.1;  // directions within ~84 degrees of the side's normal
 constexpr double kOffsetM = 0.005;     // rays start this far off the face (float BVH)
 
-std::vector<Eigen::Vector3d> SphereDirections(int count) {
-  std::vector<Eigen::Vector3d> directions;
-  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < count; ++i) {
-    const double z = 1.0 - (2.0 * i + 1.0) / count;
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
-  }
-  return directions;
-}
-
 // Whether some ray from one of `points`, lifted to the side `normal` points to, escapes.
 bool SideOpen(const RayCaster& caster, const Eigen::Vector3d* points, int count, const Eigen::Vector3d& normal,
               const std::vector<Eigen::Vector3d>& sphere) {
@@ -43,8 +32,19 @@ bool SideOpen(const RayCaster& caster, const Eigen::Vector3d* points, int count,
 
 }  // namespace
 
+std::vector<Eigen::Vector3d> FibonacciSphereDirections(int count) {
+  std::vector<Eigen::Vector3d> directions;
+  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < count; ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / count;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
+  }
+  return directions;
+}
+
 OrientationReport OrientFacesOutward(Mesh* mesh, const RayCaster& caster) {
-  const std::vector<Eigen::Vector3d> sphere = SphereDirections(kSphereDirections);
+  const std::vector<Eigen::Vector3d> sphere = FibonacciSphereDirections(kSphereDirections);
   const int n = mesh->NumTriangles();
   std::vector<uint8_t> flip(n, 0);
   tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& range) {

@@ -10,6 +10,8 @@
 // wall, the ground) and faces closed on both sides (inside a solid) keep their winding.
 #pragma once
 
+#include <vector>
+
 #include "core/mesh.h"
 #include "core/ray_caster.h"
 
@@ -19,6 +21,9 @@ struct OrientationReport {
   int flipped = 0;
   double flipped_area_m2 = 0.0;
 };
+
+// `count` unit directions spread evenly over the sphere (a golden-angle spiral), in a fixed order.
+std::vector<Eigen::Vector3d> FibonacciSphereDirections(int count);
 
 // Reverses the winding of the faces described above, in place. `caster` must be built on `mesh`
 // (winding does not change the BVH, so it stays valid). Vertex normals are left as they are.

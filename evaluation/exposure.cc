@@ -5,25 +5,12 @@
 
 #include <cmath>
 
+#include "core/orientation.h"
+
 namespace nook::evaluation {
-namespace {
-
-// Evenly spread unit directions (golden-angle spiral).
-std::vector<Eigen::Vector3d> SphereDirections(int count) {
-  std::vector<Eigen::Vector3d> directions;
-  const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < count; ++i) {
-    const double z = 1.0 - (2.0 * i + 1.0) / count;
-    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-    directions.emplace_back(r * std::cos(golden * i), r * std::sin(golden * i), z);
-  }
-  return directions;
-}
-
-}  // namespace
 
 std::vector<float> ExposedFractions(const SurfaceModel& model, const RayCaster& caster, const ExposureOptions& options) {
-  const std::vector<Eigen::Vector3d> sphere = SphereDirections(options.sphere_directions);
+  const std::vector<Eigen::Vector3d> sphere = FibonacciSphereDirections(options.sphere_directions);
   int triangles = 0;
   for (const TriangleFrame& f : model.frames) triangles = std::max(triangles, f.triangle + 1);
   std::vector<float> exposed(triangles, 1.0f);

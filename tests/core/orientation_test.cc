@@ -6,40 +6,20 @@
 #include <gtest/gtest.h>
 
 #include "core/mesh_io.h"
+#include "tests/box_mesh.h"
 #include "tests/test_support.h"
 
 namespace nook {
 namespace {
 
-// Appends an axis-aligned box [lo, hi] as 12 triangles wound counter-clockwise seen from outside.
-void AddBox(Mesh* mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  const int first = mesh->NumVertices();
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d p((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
-    mesh->positions.push_back((p - mesh->origin_m).cast<float>());
-  }
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : quads) {
-    mesh->triangles.emplace_back(first + q[0], first + q[1], first + q[2]);
-    mesh->triangles.emplace_back(first + q[0], first + q[2], first + q[3]);
-    mesh->triangle_material.insert(mesh->triangle_material.end(), 2, 0);
-    mesh->triangle_group.insert(mesh->triangle_group.end(), 2, 0);
-  }
-}
-
-Mesh EmptyMesh() {
-  Mesh mesh;
-  mesh.materials.emplace_back();
-  mesh.groups.push_back("all");
-  return mesh;
-}
+using testing::AddBox;
 
 bool FacesAwayFrom(const Mesh& mesh, int t, const Eigen::Vector3d& centre) {
   return mesh.FaceNormal(t).dot(mesh.TriangleCentroid(t) - centre) > 0;
 }
 
 TEST(OrientFacesOutward, TurnsRoundExactlyTheFacesWoundInwards) {
-  Mesh mesh = EmptyMesh();
+  Mesh mesh = testing::EmptyBoxMesh();
   AddBox(&mesh, {0, 0, 0}, {10, 6, 4});
   for (int t : {1, 4, 9}) std::swap(mesh.triangles[t][1], mesh.triangles[t][2]);
   const double wrong_area = mesh.TriangleArea(1) + mesh.TriangleArea(4) + mesh.TriangleArea(9);
@@ -53,7 +33,7 @@ TEST(OrientFacesOutward, TurnsRoundExactlyTheFacesWoundInwards) {
 }
 
 TEST(OrientFacesOutward, KeepsOpenAndEnclosedFacesAsTheyAre) {
-  Mesh mesh = EmptyMesh();
+  Mesh mesh = testing::EmptyBoxMesh();
   AddBox(&mesh, {0, 0, 0}, {20, 20, 20});
   // A box inside the closed one: both its sides see only the inside of the outer box.
   AddBox(&mesh, {8, 8, 8}, {12, 12, 12});

@@ -7,38 +7,16 @@
 #include <gtest/gtest.h>
 
 #include "evaluation/evaluate.h"
+#include "tests/box_mesh.h"
 #include "tests/evaluation/synthetic_scenes.h"
 
 namespace nook {
 namespace {
 
-// Box [lo, hi], 12 triangles wound counter-clockwise seen from outside; returns the first index.
-int AddBox(Mesh* mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  const int first_triangle = mesh->NumTriangles();
-  const int first = mesh->NumVertices();
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d p((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(), (k & 4) ? hi.z() : lo.z());
-    mesh->positions.push_back((p - mesh->origin_m).cast<float>());
-  }
-  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  for (const auto& q : quads) {
-    mesh->triangles.emplace_back(first + q[0], first + q[1], first + q[2]);
-    mesh->triangles.emplace_back(first + q[0], first + q[2], first + q[3]);
-    mesh->triangle_material.insert(mesh->triangle_material.end(), 2, 0);
-    mesh->triangle_group.insert(mesh->triangle_group.end(), 2, 0);
-  }
-  return first_triangle;
-}
-
-Mesh EmptyMesh() {
-  Mesh mesh;
-  mesh.materials.emplace_back();
-  mesh.groups.push_back("all");
-  return mesh;
-}
+using testing::AddBox;
 
 TEST(Exposure, EnclosedSurfaceIsUnexposedAndOpenSurfaceExposed) {
-  Mesh mesh = EmptyMesh();
+  Mesh mesh = testing::EmptyBoxMesh();
   const int outer = AddBox(&mesh, {0, 0, 0}, {20, 20, 20});
   const int inner = AddBox(&mesh, {8, 8, 8}, {12, 12, 12});
   const int outside = AddBox(&mesh, {30, 0, 0}, {34, 4, 4});
@@ -52,7 +30,7 @@ TEST(Exposure, EnclosedSurfaceIsUnexposedAndOpenSurfaceExposed) {
 }
 
 TEST(Exposure, ColumnHalfInsideAWallIsHalfExposed) {
-  Mesh mesh = EmptyMesh();
+  Mesh mesh = testing::EmptyBoxMesh();
   AddBox(&mesh, {0, 0, 0}, {20, 20, 10});  // a closed building
   // A 1 x 1 m column from x = 19.5 to 20.5: half of its +/-Y sides lie inside the building.
   const int column = AddBox(&mesh, {19.5, 9.5, 2}, {20.5, 10.5, 8});
