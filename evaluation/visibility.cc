@@ -228,6 +228,7 @@ struct VisibilityEvaluator::Impl {
   Camera camera;
   VisibilityOptions options;
   double cos_max_incidence = 0.0, cos2_max_incidence = 0.0, min_range2 = 0.0, max_range2 = 0.0;
+  double inv_cos2_max_incidence = 0.0;  // 1 / cos^2, +inf at 90 deg
   // Intrinsics cached: Camera::FxPx() divides on every call, and this is the innermost loop.
   double fx = 0, fy = 0, cx = 0, cy = 0, fxfy = 0;
   bool distorted = false;
@@ -290,6 +291,7 @@ struct VisibilityEvaluator::Impl {
     }
     cos_max_incidence = std::cos(DegToRad(options.max_incidence_deg));
     cos2_max_incidence = cos_max_incidence * cos_max_incidence;
+    inv_cos2_max_incidence = cos2_max_incidence > 0 ? 1 / cos2_max_incidence : std::numeric_limits<double>::infinity();
     min_range2 = options.min_range_m * options.min_range_m;
     max_range2 = options.max_range_m * options.max_range_m;
     fx = camera.FxPx();
@@ -449,9 +451,7 @@ struct VisibilityEvaluator::Impl {
     rotate(r.edge2[0], r.edge2[1], r.edge2[2], e2c);
     // Squared distance limits: range, and incidence (n_dot^2 >= cos^2 d^2).
     const float d2_min = ToFloatBound(min_range2), d2_max = ToFloatBound(max_range2);
-    const float d2_incidence = ToFloatBound(cos2_max_incidence > 0
-                                                ? static_cast<double>(n_dot) * n_dot / cos2_max_incidence
-                                                : std::numeric_limits<double>::infinity());
+    const float d2_incidence = ToFloatBound(static_cast<double>(n_dot) * n_dot * inv_cos2_max_incidence);
     const float offset = static_cast<float>(options.surface_offset_m);
     // Ray origin relative to the camera centre is the sample plus the surface offset.
     const float px = ax + offset * r.normal[0], py = ay + offset * r.normal[1], pz = az + offset * r.normal[2];
@@ -476,10 +476,10 @@ struct VisibilityEvaluator::Impl {
       const float corners[3][3] = {{ac[0], ac[1], ac[2]},
                                    {ac[0] + e1c[0], ac[1] + e1c[1], ac[2] + e1c[2]},
                                    {ac[0] + e2c[0], ac[1] + e2c[1], ac[2] + e2c[2]}};
+      // (|x| + |y| + |z| >= the corner's distance: no square root needed for the slack.)
       float slack[3];
       for (int v = 0; v < 3; ++v) {
-        slack[v] = 1e-5f * std::sqrt(corners[v][0] * corners[v][0] + corners[v][1] * corners[v][1] +
-                                     corners[v][2] * corners[v][2]);
+        slack[v] = 1e-5f * (std::abs(corners[v][0]) + std::abs(corners[v][1]) + std::abs(corners[v][2]));
       }
       bool behind = true;
       for (int v = 0; v < 3; ++v) behind = behind && corners[v][2] < -slack[v];
@@ -502,11 +502,12 @@ struct VisibilityEvaluator::Impl {
       for (int v = 0; v < 3 && inside; ++v) {
         const float d2 = corners[v][0] * corners[v][0] + corners[v][1] * corners[v][1] + corners[v][2] * corners[v][2];
         const float z = corners[v][2];
-        if (!(z > kRelative * std::sqrt(d2)) || !(d2 <= d2_limit)) {
+        if (!(z > 10 * slack[v]) || !(d2 <= d2_limit)) {  // in front by more than 1e-4 of the distance
           inside = false;
           break;
         }
-        const float u = ffx * (corners[v][0] / z) + fcx, w = ffy * (corners[v][1] / z) + fcy;
+        const float inv_z = 1.0f / z;
+        const float u = ffx * (corners[v][0] * inv_z) + fcx, w = ffy * (corners[v][1] * inv_z) + fcy;
         inside = u >= kMarginPx && w >= kMarginPx && u < width - kMarginPx && w < height - kMarginPx;
       }
       if (inside) {
