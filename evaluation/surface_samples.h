@@ -24,7 +24,8 @@ int SamplesPerSide(double area_m2, double samples_per_m2);
 // the centroids of the "upward" sub-triangles first, row by row, then the "downward" ones.
 Eigen::Vector2d SampleBarycentric(int samples_per_side, int index);
 
-// Per-triangle data the visibility loop needs, precomputed once (proxy frame, double).
+// Per-triangle data, precomputed once (proxy frame, double): what the metrics and the exact
+// (distorted camera) visibility path read. The pinhole path reads the compact copies below.
 struct TriangleFrame {
   Eigen::Vector3d a_m, edge1_m, edge2_m;  // corner 0 and the edges to corners 1, 2
   Eigen::Vector3d normal;                 // unit geometric normal (zero when degenerate)

@@ -471,8 +471,7 @@ struct VisibilityEvaluator::Impl {
     float* const tf = s.ray_arrays[6].data();
     float* const magnification = s.magnification.data();
     if (samples > 1) {
-      // Every corner beyond one frustum side plane (or behind the camera): no sample in the image.
-      // The 1e-5 relative slack is far above float rounding, so the test only rejects for sure.
+      // The corners in the camera frame; a sample is a convex combination of them.
       const float corners[3][3] = {{ac[0], ac[1], ac[2]},
                                    {ac[0] + e1c[0], ac[1] + e1c[1], ac[2] + e1c[2]},
                                    {ac[0] + e2c[0], ac[1] + e2c[1], ac[2] + e2c[2]}};
@@ -480,18 +479,6 @@ struct VisibilityEvaluator::Impl {
       float slack[3];
       for (int v = 0; v < 3; ++v) {
         slack[v] = 1e-5f * (std::abs(corners[v][0]) + std::abs(corners[v][1]) + std::abs(corners[v][2]));
-      }
-      bool behind = true;
-      for (int v = 0; v < 3; ++v) behind = behind && corners[v][2] < -slack[v];
-      if (behind) return false;
-      for (int p = 0; p < 4; ++p) {
-        bool outside = true;
-        for (int v = 0; v < 3; ++v) {
-          outside = outside && view.planes[p][0] * corners[v][0] + view.planes[p][1] * corners[v][1] +
-                                       view.planes[p][2] * corners[v][2] >
-                                   slack[v];
-        }
-        if (outside) return false;
       }
       // Every corner in the image, within range and incidence (a ball around C: convex; the image a
       // convex cone), and the plane no nearer than the minimum range: so is every sample. With
@@ -520,6 +507,20 @@ struct VisibilityEvaluator::Impl {
         s.num_rays += samples;
         if (samples >= needed_samples[k]) *cos_incidence = CentroidCosIncidence(r, ax, ay, az, n_dot);
         return true;
+      }
+      // Every corner beyond one frustum side plane (or behind the camera): no sample in the image.
+      // The 1e-5 relative slack is far above float rounding, so the test only rejects for sure.
+      bool behind = true;
+      for (int v = 0; v < 3; ++v) behind = behind && corners[v][2] < -slack[v];
+      if (behind) return false;
+      for (int p = 0; p < 4; ++p) {
+        bool outside = true;
+        for (int v = 0; v < 3; ++v) {
+          outside = outside && view.planes[p][0] * corners[v][0] + view.planes[p][1] * corners[v][1] +
+                                       view.planes[p][2] * corners[v][2] >
+                                   slack[v];
+        }
+        if (outside) return false;
       }
     }
     // Pass 1, branch-free (vectorised): project every sample and classify it, 0 not in the image
