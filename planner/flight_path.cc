@@ -186,20 +186,44 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
     }
   });
   if (std::find(blocked.begin(), blocked.end(), 1) != blocked.end()) {
-    // Only the blocked pairs a < b (the costs are symmetric).
-    std::vector<std::vector<int>> wanted(m);
+    // Grid detours for the blocked pairs a < b (the costs are symmetric) among each end's
+    // kDetourNeighbours nearest blocked ends: a good tour joins near ends, and one search per
+    // end that must settle every far end explores the whole grid (a district: minutes). Farther
+    // blocked pairs get an estimate, kFarDetourFactor x the straight cost; the legs the tour
+    // takes are planned exactly (and checked) when the waypoints are built.
+    constexpr size_t kDetourNeighbours = 24;
+    constexpr double kFarDetourFactor = 1.5;
+    std::vector<uint8_t> near(static_cast<size_t>(m) * m, 0);  // b among a's nearest blocked ends
+    tbb::parallel_for(0, m, [&](int a) {
+      std::vector<std::pair<double, int>> candidates;
+      for (int b = 0; b < m; ++b) {
+        if (blocked[static_cast<size_t>(std::min(a, b)) * m + std::max(a, b)]) {
+          candidates.emplace_back((end_point[a] - end_point[b]).norm(), b);
+        }
+      }
+      const size_t keep = std::min(candidates.size(), kDetourNeighbours);
+      std::partial_sort(candidates.begin(), candidates.begin() + keep, candidates.end());
+      for (size_t k = 0; k < keep; ++k) near[static_cast<size_t>(a) * m + candidates[k].second] = 1;
+    });
+    std::vector<std::vector<int>> wanted(m), estimated(m);
     for (int a = 0; a < m; ++a) {
       for (int b = a + 1; b < m; ++b) {
-        if (blocked[a * m + b]) wanted[a].push_back(b);
+        if (!blocked[static_cast<size_t>(a) * m + b]) continue;
+        const bool searched = near[static_cast<size_t>(a) * m + b] || near[static_cast<size_t>(b) * m + a];
+        (searched ? wanted[a] : estimated[a]).push_back(b);
       }
     }
     const std::vector<std::vector<double>> grid = transitions.GridCosts(end_point, end_point, &wanted);
     for (int a = 0; a < m; ++a) {
-      for (int b = a + 1; b < m; ++b) {
-        if (!blocked[a * m + b] || !std::isfinite(grid[a][b])) continue;
+      for (int b : wanted[a]) {
+        if (!std::isfinite(grid[a][b])) continue;
         const double turns = PolylineCost({end_point[a], end_point[b]}, out_dir[a], -out_dir[b], weights) -
                              PolylineCost({end_point[a], end_point[b]}, {}, {}, weights);
         matrix[a * m + b] = matrix[b * m + a] = grid[a][b] + turns;
+      }
+      for (int b : estimated[a]) {
+        matrix[a * m + b] = matrix[b * m + a] =
+            kFarDetourFactor * PolylineCost({end_point[a], end_point[b]}, out_dir[a], -out_dir[b], weights);
       }
     }
   }

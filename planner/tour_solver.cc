@@ -19,6 +19,13 @@ double SecondsSince(Clock::time_point start) {
 }
 constexpr double kEps = 1e-9;
 
+// The smallest change of cost that counts, relative to the costs it is computed from: with
+// infeasible transitions (kInfeasibleCost = 1e15) in a sum, rounding alone moves it by ~0.1, and an
+// absolute epsilon would take such noise for gains and never stop improving.
+double Tolerance(double a, double b, double c = 0.0, double d = 0.0) {
+  return kEps * std::max({1.0, std::abs(a), std::abs(b), std::abs(c), std::abs(d)});
+}
+
 // The tour as a cyclic array of ends: node pairs sit at positions (2k, 2k+1), the even one is the
 // entry in array direction, the odd one the exit. A 2-opt move reverses an even-aligned block of
 // even length, which keeps that invariant, so "same side of its transition edge" is a parity test.
@@ -70,11 +77,11 @@ class LocalSearch {
       ++kicks;
       Kick(2 * start_dist(rng_), len_dist(rng_), len_dist(rng_));
       Run();
-      if (cost_ < best_cost - kEps) {
+      if (cost_ < best_cost - Tolerance(best_cost, cost_)) {
         best_cost = cost_;
         best_tour = tour_;
         best_pos = pos_;
-      } else if (cost_ > best_cost + kEps) {
+      } else if (cost_ > best_cost + Tolerance(best_cost, cost_)) {
         tour_ = best_tour;
         pos_ = best_pos;
         cost_ = best_cost;
@@ -159,8 +166,9 @@ class LocalSearch {
       if ((pos_[c] & 1) != (pos_[a] & 1)) continue;
       const int tc = T(c);
       if (tc == a) continue;
-      const double delta = d_ac + C(ta, tc) - d_ata - C(c, tc);
-      if (delta < -kEps) {
+      const double d_tatc = C(ta, tc), d_ctc = C(c, tc);
+      const double delta = d_ac + d_tatc - d_ata - d_ctc;
+      if (delta < -Tolerance(d_ac, d_tatc, d_ata, d_ctc)) {
         Move2Opt(a, c);
         cost_ += delta;
         for (int e : {a, ta, c, tc}) Push(e);
@@ -179,8 +187,9 @@ class LocalSearch {
     for (int len = 1; len <= 3 && len + 3 <= n; ++len) {
       const int v = At(i + dir * (2 * len - 1));
       const int nn = At(i + dir * 2 * len);
-      const double gain = C(pp, u) + C(v, nn) - C(pp, nn);
-      if (gain <= kEps) continue;
+      const double d_ppu = C(pp, u), d_vnn = C(v, nn), d_ppnn = C(pp, nn);
+      const double gain = d_ppu + d_vnn - d_ppnn;
+      if (gain <= Tolerance(d_ppu, d_vnn, d_ppnn)) continue;
       auto in_segment = [&](int e) {
         const int off = ((pos_[e] - i) * dir % m_ + m_) % m_;
         return off < 2 * len;
@@ -195,8 +204,9 @@ class LocalSearch {
           if (c == pp || c == nn || in_segment(c)) continue;
           const int d = T(c);
           if (d == pp || d == nn) continue;
-          const double delta = d_sc + C(other, d) - C(c, d) - gain;
-          if (delta >= -kEps) continue;
+          const double d_od = C(other, d), d_cd = C(c, d);
+          const double delta = d_sc + d_od - d_cd - gain;
+          if (delta >= -Tolerance(d_sc, d_od, d_cd, std::max({d_ppu, d_vnn, d_ppnn}))) continue;
           // In the reading where P -> u, the target edge reads p -> q.
           const bool c_first = pos_[d] == (pos_[c] + 1) % m_;
           const int p = (c_first == (dir == 1)) ? c : d;
