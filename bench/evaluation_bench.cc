@@ -1,5 +1,5 @@
 // End-to-end throughput of the evaluation (nook::evaluation) on two scenes: the bundled tower mission
-// (assets/tower, 3,708 triangles, seen by rings of views at its stand-off distance) and a fluted
+// (assets/tower, 3,708 triangles, nook's plan for its mission) and a fluted
 // 1M-triangle tower seen by 500 views. For each, the evaluation's occlusion rays/s is printed next
 // to a bare rtcOccluded16 loop over exactly the same rays in the same run (goal: evaluation >= 0.7
 // of the bare loop), and the peak memory (getrusage).
@@ -41,6 +41,7 @@
 #include "core/pose.h"
 #include "core/ray_caster.h"
 #include "evaluation/evaluate.h"
+#include "planner/planner.h"
 
 namespace {
 
@@ -126,42 +127,6 @@ nook::Plan MakeRingPlan(const nook::Mesh& mesh, const nook::Camera& camera, doub
       viewpoint.target_m = axis + kRadius_m * out;
       nook::HeadingPitchFromDirection(-out, &viewpoint.heading_deg, &viewpoint.pitch_deg);
       viewpoint.distance_m = plan.stand_off_m;
-      strip.viewpoints.push_back(viewpoint);
-    }
-    plan.strips.push_back(strip);
-  }
-  return plan;
-}
-
-// The bundled tower's mission with an orbit baseline (the planner is not linked here): 7 rings of
-// 24 views at the stand-off distance from the storey walls, each aimed at the axis a little below
-// its own height, the lowest rings around the terrace, the top one looking down onto the roof.
-nook::Plan MakeAssetTowerPlan(const nook::Mission& mission) {
-  nook::Plan plan;
-  plan.mission_file = mission.file;
-  plan.mission = mission.raw;
-  plan.proxy = mission.proxy;
-  plan.camera = mission.camera;
-  plan.requirements = mission.requirements;
-  plan.stand_off_m = mission.StandOffDistanceM();
-  plan.generator = "orbit";
-  // (height of the ring, horizontal distance of the wall from the axis)
-  const std::array<std::pair<double, double>, 7> rings = {
-      {{2.0, 20.0}, {8.0, 12.5}, {17.0, 11.0}, {26.0, 9.5}, {34.0, 8.0}, {41.0, 6.5}, {58.0, 4.0}}};
-  for (size_t ring = 0; ring < rings.size(); ++ring) {
-    nook::Strip strip;
-    strip.id = "ring" + std::to_string(ring);
-    const auto [z, wall_m] = rings[ring];
-    for (int v = 0; v < 24; ++v) {
-      const double a = 2 * std::numbers::pi * (v + 0.5 * (ring % 2)) / 24;
-      const Eigen::Vector3d out(std::cos(a), std::sin(a), 0.0);
-      nook::Viewpoint viewpoint;
-      viewpoint.position_m = (wall_m + plan.stand_off_m) * out + Eigen::Vector3d(0, 0, z);
-      viewpoint.target_m = wall_m * out + Eigen::Vector3d(0, 0, std::max(0.0, z - 4.0));
-      if (ring + 1 == rings.size()) viewpoint.position_m = 0.7 * plan.stand_off_m * out + Eigen::Vector3d(0, 0, z);
-      nook::HeadingPitchFromDirection(viewpoint.target_m - viewpoint.position_m, &viewpoint.heading_deg,
-                                      &viewpoint.pitch_deg);
-      viewpoint.distance_m = (viewpoint.target_m - viewpoint.position_m).norm();
       strip.viewpoints.push_back(viewpoint);
     }
     plan.strips.push_back(strip);
@@ -344,7 +309,8 @@ int main(int argc, char** argv) {
     // The bundled tower mission first, so that its peak memory is its own.
     const nook::Mission mission = nook::LoadMission(assets / "tower" / "mission.json");
     const nook::Mesh tower = nook::LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
-    const nook::Plan tower_plan = MakeAssetTowerPlan(mission);
+    // nook's own plan for it (strips and gap filling), as `nook plan` makes it.
+    const nook::Plan tower_plan = nook::planner::PlanMission(mission, tower, nook::RayCaster(tower));
     nook::evaluation::EvaluateOptions tower_options;
     tower_options.spec = mission.evaluation;
     RunScene("tower mission", tower_plan, tower_plan, tower, mission.objects, tower_options);
