@@ -8,30 +8,6 @@
 #include <vector>
 
 namespace nook {
-namespace {
-
-constexpr int kSphereDirections = 64;
-constexpr double kMinCosNormal = 0.1;  // directions within ~84 degrees of the side's normal
-constexpr double kOffsetM = 0.005;     // rays start this far off the face (float BVH)
-
-// Whether some ray from one of `points`, lifted to the side `normal` points to, escapes.
-bool SideOpen(const RayCaster& caster, const Eigen::Vector3d* points, int count, const Eigen::Vector3d& normal,
-              const std::vector<Eigen::Vector3d>& sphere) {
-  for (int p = 0; p < count; ++p) {
-    if (!caster.Occluded({points[p] + kOffsetM * normal, normal, 0.0, std::numeric_limits<double>::infinity()})) {
-      return true;  // straight out
-    }
-    for (const Eigen::Vector3d& d : sphere) {
-      if (d.dot(normal) < kMinCosNormal) continue;
-      const Ray ray{points[p] + kOffsetM * normal, d, 0.0, std::numeric_limits<double>::infinity()};
-      if (!caster.Occluded(ray)) return true;
-    }
-  }
-  return false;
-}
-
-}  // namespace
-
 std::vector<Eigen::Vector3d> FibonacciSphereDirections(int count) {
   std::vector<Eigen::Vector3d> directions;
   const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
@@ -43,8 +19,31 @@ std::vector<Eigen::Vector3d> FibonacciSphereDirections(int count) {
   return directions;
 }
 
+OpenSpaceProbe::OpenSpaceProbe(const RayCaster& caster, int sphere_directions, double min_cos_normal,
+                               double offset_m)
+    : caster_(caster),
+      sphere_(FibonacciSphereDirections(sphere_directions)),
+      min_cos_normal_(min_cos_normal),
+      offset_m_(offset_m) {}
+
+bool OpenSpaceProbe::Open(const Eigen::Vector3d& point_m, const Eigen::Vector3d& normal) const {
+  const Eigen::Vector3d origin = point_m + offset_m_ * normal;
+  constexpr double kFar = std::numeric_limits<double>::infinity();
+  if (!caster_.Occluded({origin, normal, 0.0, kFar})) return true;  // straight out: most open points
+  for (const Eigen::Vector3d& d : sphere_) {
+    if (d.dot(normal) >= min_cos_normal_ && !caster_.Occluded({origin, d, 0.0, kFar})) return true;
+  }
+  return false;
+}
+
 OrientationReport OrientFacesOutward(Mesh* mesh, const RayCaster& caster) {
-  const std::vector<Eigen::Vector3d> sphere = FibonacciSphereDirections(kSphereDirections);
+  const OpenSpaceProbe probe(caster);
+  auto side_open = [&](const Eigen::Vector3d* points, const Eigen::Vector3d& normal) {
+    for (int p = 0; p < 4; ++p) {
+      if (probe.Open(points[p], normal)) return true;
+    }
+    return false;
+  };
   const int n = mesh->NumTriangles();
   std::vector<uint8_t> flip(n, 0);
   tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& range) {
@@ -56,8 +55,8 @@ OrientationReport OrientFacesOutward(Mesh* mesh, const RayCaster& caster) {
       // The centroid and a point towards each corner: a face partly inside another still shows.
       const Eigen::Vector3d points[4] = {(a + b + c) / 3, (4 * a + b + c) / 6, (a + 4 * b + c) / 6,
                                          (a + b + 4 * c) / 6};
-      if (SideOpen(caster, points, 4, normal, sphere)) continue;
-      if (SideOpen(caster, points, 4, -normal, sphere)) flip[t] = 1;
+      if (side_open(points, normal)) continue;
+      if (side_open(points, -normal)) flip[t] = 1;
     }
   });
   OrientationReport report;

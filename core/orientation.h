@@ -25,6 +25,22 @@ struct OrientationReport {
 // `count` unit directions spread evenly over the sphere (a golden-angle spiral), in a fixed order.
 std::vector<Eigen::Vector3d> FibonacciSphereDirections(int count);
 
+// Whether a point on a surface sees open space on the side its normal points to: a ray along the
+// normal, or along one of `sphere_directions` Fibonacci directions within acos(min_cos_normal) of
+// it, leaves the model without hitting anything. Rays start offset_m off the surface (float BVH).
+// Shared by the face orientation here and the evaluation's exposure test.
+class OpenSpaceProbe {
+ public:
+  explicit OpenSpaceProbe(const RayCaster& caster, int sphere_directions = 64, double min_cos_normal = 0.1,
+                          double offset_m = 0.005);
+  bool Open(const Eigen::Vector3d& point_m, const Eigen::Vector3d& normal) const;
+
+ private:
+  const RayCaster& caster_;
+  std::vector<Eigen::Vector3d> sphere_;
+  double min_cos_normal_, offset_m_;
+};
+
 // Reverses the winding of the faces described above, in place. `caster` must be built on `mesh`
 // (winding does not change the BVH, so it stays valid). Vertex normals are left as they are.
 OrientationReport OrientFacesOutward(Mesh* mesh, const RayCaster& caster);

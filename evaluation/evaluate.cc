@@ -110,13 +110,11 @@ Evaluation EvaluateObservations(const Plan& plan, const Mesh& mesh, const Surfac
   evaluation.areas_m2.resize(model.frames.size());
   for (const TriangleFrame& f : model.frames) evaluation.areas_m2[f.triangle] = f.area_m2;
   evaluation.target = SelectTargetSurface(mesh, objects, plan, options.selection, options.target_rules);
-  if (model.exposed.empty()) {
-    const RayCaster caster(mesh);
-    ExcludeUnexposed(ExposedFractions(model, caster), options.visibility.min_visible_fraction, evaluation.areas_m2,
-                     &evaluation.target);
-  } else {
-    ExcludeUnexposed(model.exposed, options.visibility.min_visible_fraction, evaluation.areas_m2, &evaluation.target);
-  }
+  // Exposure comes with the model when the caller traced it (it has a caster); else traced here.
+  std::vector<float> traced;
+  if (model.exposed.empty()) traced = ExposedFractions(model, RayCaster(mesh));
+  ExcludeUnexposed(model.exposed.empty() ? traced : model.exposed, options.visibility.min_visible_fraction,
+                   evaluation.areas_m2, &evaluation.target);
   evaluation.mission = ComputeMissionMetrics(mesh, evaluation.areas_m2, evaluation.triangles, evaluation.target,
                                              criteria.target_gsd_m);
   evaluation.views = log.views;

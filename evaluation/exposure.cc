@@ -10,31 +10,19 @@
 namespace nook::evaluation {
 
 std::vector<float> ExposedFractions(const SurfaceModel& model, const RayCaster& caster, const ExposureOptions& options) {
-  const std::vector<Eigen::Vector3d> sphere = FibonacciSphereDirections(options.sphere_directions);
+  const OpenSpaceProbe probe(caster, options.sphere_directions, options.min_cos_normal, options.offset_m);
   int triangles = 0;
   for (const TriangleFrame& f : model.frames) triangles = std::max(triangles, f.triangle + 1);
   std::vector<float> exposed(triangles, 1.0f);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, model.frames.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
-    std::vector<Eigen::Vector3d> hemisphere;
     for (size_t i = range.begin(); i != range.end(); ++i) {
       const TriangleFrame& f = model.frames[i];
       if (!(f.area_m2 > 0)) continue;
-      hemisphere.clear();
-      hemisphere.push_back(f.normal);  // straight out first: most exposed samples escape at once
-      for (const Eigen::Vector3d& d : sphere) {
-        if (d.dot(f.normal) >= options.min_cos_normal) hemisphere.push_back(d);
-      }
       const int k = f.samples_per_side, samples = k * k;
       int open = 0;
       for (int j = 0; j < samples; ++j) {
         const Eigen::Vector2d b = SampleBarycentric(k, j);
-        const Eigen::Vector3d x = f.a_m + b.x() * f.edge1_m + b.y() * f.edge2_m + options.offset_m * f.normal;
-        for (const Eigen::Vector3d& d : hemisphere) {
-          if (!caster.Occluded({x, d, 0.0, std::numeric_limits<double>::infinity()})) {
-            ++open;
-            break;
-          }
-        }
+        open += probe.Open(f.a_m + b.x() * f.edge1_m + b.y() * f.edge2_m, f.normal) ? 1 : 0;
       }
       exposed[f.triangle] = static_cast<float>(open) / samples;
     }

@@ -1,6 +1,7 @@
 #include "planner/gap_filling.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <queue>
@@ -24,19 +25,20 @@ double DegToRad(double deg) { return deg * kPi / 180.0; }
 // GSD limit. Capped: beyond a handful the parallax test is long settled.
 constexpr size_t kMaxDirections = 8;
 
+// A fixed-size list: the greedy scoring copies states by the million.
 struct TriangleState {
-  std::vector<Eigen::Vector3f> directions;
+  std::array<Eigen::Vector3f, kMaxDirections> directions;
+  int count = 0;
 };
 
 // How far a triangle is towards covered, 0..1: each view at the GSD counts 1 / min_views; views
 // enough but too little parallax stop just short of 1.
 double Progress(const TriangleState& state, int min_views, double min_cos_parallax) {
-  const int count = static_cast<int>(state.directions.size());
-  if (count == 0) return 0.0;
-  if (count < min_views) return static_cast<double>(count) / min_views;
+  if (state.count == 0) return 0.0;
+  if (state.count < min_views) return static_cast<double>(state.count) / min_views;
   if (min_views <= 1) return 1.0;
-  for (size_t i = 0; i < state.directions.size(); ++i) {
-    for (size_t j = 0; j < i; ++j) {
+  for (int i = 0; i < state.count; ++i) {
+    for (int j = 0; j < i; ++j) {
       if (state.directions[i].dot(state.directions[j]) <= min_cos_parallax) return 1.0;
     }
   }
@@ -44,7 +46,7 @@ double Progress(const TriangleState& state, int min_views, double min_cos_parall
 }
 
 void AddDirection(TriangleState* state, const Eigen::Vector3f& direction) {
-  if (state->directions.size() < kMaxDirections) state->directions.push_back(direction);
+  if (state->count < static_cast<int>(kMaxDirections)) state->directions[state->count++] = direction;
 }
 
 struct Patch {

@@ -1,0 +1,113 @@
+#include "evaluation/visibility_kernels.h"
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
+#include <array>
+
+namespace nook::evaluation::visibility_kernels {
+
+// Barycentric sample tables for every k, built once (k <= 32: 11,440 entries in all).
+const std::vector<Eigen::Vector2d>& SampleTable(int k) {
+  static const std::array<std::vector<Eigen::Vector2d>, kMaxSamplesPerSide + 1> tables = [] {
+    std::array<std::vector<Eigen::Vector2d>, kMaxSamplesPerSide + 1> result;
+    for (int side = 1; side <= kMaxSamplesPerSide; ++side) {
+      for (int i = 0; i < side * side; ++i) result[side].push_back(SampleBarycentric(side, i));
+    }
+    return result;
+  }();
+  return tables[k];
+}
+
+const FloatSampleTable& SampleTableFloat(int k) {
+  static const std::array<FloatSampleTable, kMaxSamplesPerSide + 1> tables = [] {
+    std::array<FloatSampleTable, kMaxSamplesPerSide + 1> result;
+    for (int side = 1; side <= kMaxSamplesPerSide; ++side) {
+      for (const Eigen::Vector2d& b : SampleTable(side)) {
+        result[side].b1.push_back(static_cast<float>(b.x()));
+        result[side].b2.push_back(static_cast<float>(b.y()));
+      }
+    }
+    return result;
+  }();
+  return tables[k];
+}
+
+// Facing and the tests of one sample at the centroid of each of `count` triangles, branch-free so
+// that it vectorises (a free function with restrict pointers: GCC does not vectorise it as a
+// member). state: 0 back-facing, 1 not in the image or out of range, 2 in the image but too
+// oblique, 3 passes every test but occlusion. Also n . (C - X), |C - X|^2, the magnification and
+// its inverse (A_world / A_px, the squared GSD of a one-sample triangle).
+void TestCentroids(const PinholeView& view, const CentroidTests& t, int count, const float* __restrict gx_in,
+                   const float* __restrict gy_in, const float* __restrict gz_in, const float* __restrict nx,
+                   const float* __restrict ny, const float* __restrict nz, int* __restrict state,
+                   float* __restrict n_dots, float* __restrict distances2, float* __restrict magnifications,
+                   float* __restrict inverse_magnifications) {
+  const float cxw = view.center[0], cyw = view.center[1], czw = view.center[2];
+  const float r00 = view.r[0][0], r01 = view.r[0][1], r02 = view.r[0][2];
+  const float r10 = view.r[1][0], r11 = view.r[1][1], r12 = view.r[1][2];
+  const float r20 = view.r[2][0], r21 = view.r[2][1], r22 = view.r[2][2];
+  const float d2_min = t.d2_min, d2_max = t.d2_max, cos2 = t.cos2_max_incidence;
+  const float fx = t.fx, fy = t.fy, cx = t.cx, cy = t.cy, width = t.width, height = t.height, fxfy = t.fxfy;
+  for (int j = 0; j < count; ++j) {
+    const float gx = gx_in[j] - cxw, gy = gy_in[j] - cyw, gz = gz_in[j] - czw;  // centroid - C
+    const float n_dot = -(nx[j] * gx + ny[j] * gy + nz[j] * gz);
+    const float xc = r00 * gx + r01 * gy + r02 * gz;
+    const float yc = r10 * gx + r11 * gy + r12 * gz;
+    const float zc = r20 * gx + r21 * gy + r22 * gz;
+    const float distance2 = gx * gx + gy * gy + gz * gz;
+    const float inv_z = 1.0f / zc;
+    const float u = fx * (xc * inv_z) + cx, v = fy * (yc * inv_z) + cy;
+    const int front = static_cast<int>(n_dot > 0);
+    const int seen = static_cast<int>(zc > 1e-9f) & static_cast<int>(distance2 >= d2_min) &
+                     static_cast<int>(distance2 <= d2_max) & static_cast<int>(u >= 0) & static_cast<int>(v >= 0) &
+                     static_cast<int>(u < width) & static_cast<int>(v < height);
+    const int steep = static_cast<int>(n_dot * n_dot >= cos2 * distance2);
+    state[j] = front * (1 + seen + (seen & steep));
+    n_dots[j] = n_dot;
+    distances2[j] = distance2;
+    magnifications[j] = fxfy * n_dot * (inv_z * inv_z * inv_z);
+    inverse_magnifications[j] = zc * zc * zc / (fxfy * n_dot);
+  }
+}
+
+// Rays for all `samples` samples of a triangle that lies inside the image and the range and incidence
+// limits as a whole (vectorised). Sample j is p + b1[j] edge1 + b2[j] edge2 relative to the camera
+// centre (p: corner 0 + the surface offset); its depth zc0 + b1[j] ze1 + b2[j] ze2; magnification
+// scale / z^3. The arrays are those of Scratch from the first free ray on.
+void EmitAllSamples(int samples, const float* __restrict b1s, const float* __restrict b2s, const float p[3],
+                    const float edge1[3], const float edge2[3], const float center[3], float zc0, float ze1, float ze2,
+                    float scale, float ray_end, float* __restrict ox, float* __restrict oy, float* __restrict oz,
+                    float* __restrict dx, float* __restrict dy, float* __restrict dz, float* __restrict tf,
+                    float* __restrict magnification) {
+  const float px = p[0], py = p[1], pz = p[2];
+  const float e1x = edge1[0], e1y = edge1[1], e1z = edge1[2], e2x = edge2[0], e2y = edge2[1], e2z = edge2[2];
+  const float cx = center[0], cy = center[1], cz = center[2];
+  for (int j = 0; j < samples; ++j) {
+    const float b1 = b1s[j], b2 = b2s[j];
+    const float inv_z = 1.0f / (zc0 + b1 * ze1 + b2 * ze2);
+    const float wx = px + b1 * e1x + b2 * e2x, wy = py + b1 * e1y + b2 * e2y, wz = pz + b1 * e1z + b2 * e2z;
+    ox[j] = cx + wx;
+    oy[j] = cy + wy;
+    oz[j] = cz + wz;
+    dx[j] = -wx;
+    dy[j] = -wy;
+    dz[j] = -wz;
+    tf[j] = ray_end;
+    magnification[j] = scale * (inv_z * inv_z * inv_z);
+  }
+}
+
+// Square roots of v[0, n) in place, four at a time where SSE2 is available (sqrtps and sqrtss are
+// both correctly rounded, so every path gives the same bits; std::sqrt alone does not vectorise
+// while it may set errno).
+void SqrtInPlace(float* v, int n) {
+  int j = 0;
+#if defined(__SSE2__)
+  for (; j + 4 <= n; j += 4) _mm_storeu_ps(v + j, _mm_sqrt_ps(_mm_loadu_ps(v + j)));
+#endif
+  for (; j < n; ++j) v[j] = std::sqrt(v[j]);
+}
+
+}  // namespace nook::evaluation::visibility_kernels
