@@ -217,8 +217,10 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
     for (int a = 0; a < m; ++a) {
       for (int b : wanted[a]) {
         if (!std::isfinite(grid[a][b])) continue;
+        // (No directions: zero vectors; a default-constructed Eigen vector is uninitialised.)
+        const Eigen::Vector3d none = Eigen::Vector3d::Zero();
         const double turns = PolylineCost({end_point[a], end_point[b]}, out_dir[a], -out_dir[b], weights) -
-                             PolylineCost({end_point[a], end_point[b]}, {}, {}, weights);
+                             PolylineCost({end_point[a], end_point[b]}, none, none, weights);
         matrix[a * m + b] = matrix[b * m + a] = grid[a][b] + turns;
       }
       for (int b : estimated[a]) {
