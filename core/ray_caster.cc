@@ -6,6 +6,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <mutex>
 #include <string>
@@ -32,6 +34,104 @@ constexpr unsigned kAllMask = 0xFFFFFFFFu;  // Debian's Embree has ray masks: ma
 // fraction of the model's diagonal per axis. 16 pixels of a 1080p camera span ~0.01 rad.
 constexpr float kCoherentDirectionSpread = 0.05f;
 constexpr float kCoherentOriginExtentRatio = 0.02f;
+
+// Which traversal occlusion packets that suit Embree's coherent mode (IsCoherent) take. The coherent
+// mode is faster on one CPU and slower on another for the same rays (the bundled tower mission's
+// evaluation: 15 % faster on one x86 machine, 10 % slower on an AMD EPYC), so it is measured, not
+// assumed: every kPeriodPackets packets, calls time their first suitable packets in both modes
+// alternately until each mode has kTimedPerMode timings, and the faster is kept until the next
+// round. The coherent side's timing includes the IsCoherent test, which the default mode then
+// skips. Only the speed depends on this: an occlusion test gives the same answer in both modes
+// (tested). Relaxed atomics: a race can only blur a decision, never change a result.
+class CoherenceTuner {
+ public:
+  static constexpr uint64_t kPeriodPackets = uint64_t{1} << 17;  // ~2M rays between rounds
+  static constexpr uint64_t kTimedPerMode = 1024;
+  static constexpr int kTimedPerCall = 64;
+  static constexpr int64_t kOutlierNs = 50000;  // a packet takes ~1 us: longer was preempted
+
+  // One batch's use of the tuner, on one thread.
+  class Call {
+   public:
+    explicit Call(CoherenceTuner& tuner)
+        : tuner_(tuner),
+          policy_(tuner.policy_.load(std::memory_order_relaxed)),
+          coherent_(tuner.coherent_.load(std::memory_order_relaxed) != 0),
+          timing_(policy_ == CoherentTraversal::kAuto &&
+                  tuner.packets_.load(std::memory_order_relaxed) >= tuner.round_start_.load(std::memory_order_relaxed)),
+          parity_(tuner.calls_.fetch_add(timing_ ? 1 : 0, std::memory_order_relaxed) & 1) {}
+    Call(const Call&) = delete;
+    Call& operator=(const Call&) = delete;
+    ~Call() { tuner_.Finish(*this); }
+
+    // The mode of the next packet: true for coherent. `suits()` is IsCoherent for the packet.
+    template <typename Suits>
+    bool Coherent(Suits&& suits) {
+      ++packets_;
+      if (policy_ == CoherentTraversal::kNever) return false;
+      if (policy_ == CoherentTraversal::kAlways) return suits();
+      if (!timing_ || timed_ >= kTimedPerCall) return coherent_ && suits();
+      const auto before = std::chrono::steady_clock::now();
+      if (!suits()) return false;
+      mode_ = (timed_ + parity_) & 1;
+      start_ = mode_ == 1 ? before : std::chrono::steady_clock::now();
+      return mode_ == 1;
+    }
+    // After the packet's traversal.
+    void Traced() {
+      if (mode_ < 0) return;
+      const int64_t ns =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - start_).count();
+      if (ns < kOutlierNs) ns_[mode_] += ns, ++count_[mode_];
+      ++timed_;
+      mode_ = -1;
+    }
+
+   private:
+    friend class CoherenceTuner;
+    CoherenceTuner& tuner_;
+    const CoherentTraversal policy_;
+    const bool coherent_;
+    const bool timing_;
+    const int parity_;  // which mode a call times first, alternating between calls
+    uint64_t packets_ = 0;
+    int timed_ = 0;
+    int mode_ = -1;  // of the packet being timed: 0 default, 1 coherent
+    std::chrono::steady_clock::time_point start_;
+    uint64_t ns_[2] = {0, 0}, count_[2] = {0, 0};
+  };
+
+  void SetPolicy(CoherentTraversal policy) { policy_.store(policy, std::memory_order_relaxed); }
+  bool UsesCoherent() const { return coherent_.load(std::memory_order_relaxed) != 0; }
+
+ private:
+  void Finish(const Call& call) {
+    const uint64_t packets = packets_.fetch_add(call.packets_, std::memory_order_relaxed) + call.packets_;
+    if (call.timed_ == 0) return;
+    for (int m = 0; m < 2; ++m) {
+      ns_[m].fetch_add(call.ns_[m], std::memory_order_relaxed);
+      count_[m].fetch_add(call.count_[m], std::memory_order_relaxed);
+    }
+    if (count_[0].load(std::memory_order_relaxed) < kTimedPerMode ||
+        count_[1].load(std::memory_order_relaxed) < kTimedPerMode) {
+      return;
+    }
+    const uint64_t n0 = count_[0].exchange(0, std::memory_order_relaxed);
+    const uint64_t n1 = count_[1].exchange(0, std::memory_order_relaxed);
+    const uint64_t t0 = ns_[0].exchange(0, std::memory_order_relaxed);
+    const uint64_t t1 = ns_[1].exchange(0, std::memory_order_relaxed);
+    // Mean time per packet, coherent against default, without a division.
+    if (n0 > 0 && n1 > 0) coherent_.store(t1 * n0 < t0 * n1 ? 1 : 0, std::memory_order_relaxed);
+    round_start_.store(packets + kPeriodPackets, std::memory_order_relaxed);
+  }
+
+  std::atomic<CoherentTraversal> policy_{CoherentTraversal::kAuto};
+  std::atomic<int> coherent_{1};          // the mode in use between rounds (coherent until measured)
+  std::atomic<uint64_t> packets_{0};      // occlusion packets traced so far
+  std::atomic<uint64_t> round_start_{0};  // the packet count from which calls time packets
+  std::atomic<uint64_t> calls_{0};        // timing calls so far, for their parity
+  std::atomic<uint64_t> ns_[2] = {0, 0}, count_[2] = {0, 0};  // this round's timings per mode
+};
 
 // FTZ/DAZ for the scope of a trace (Embree runs markedly slower on denormals), restoring the
 // caller's mode afterwards so that its double arithmetic is not flushed behind its back.
@@ -148,6 +248,9 @@ struct RayCaster::Impl {
   // Packets whose origins lie within this extent (and whose directions are nearly parallel) take
   // Embree's coherent (frustum) traversal; see IsCoherent.
   float coherent_origin_extent = 0.0f;
+  // For occlusion, whether such packets take it after all (intersection: always; its closest hit
+  // may move by rounding between the modes, and renders must not depend on timing).
+  mutable CoherenceTuner occlusion_tuner;
 
   Impl() = default;
   Impl(const Impl&) = delete;
@@ -343,13 +446,15 @@ struct RayCaster::Impl {
     [[maybe_unused]] const ScopedFlushDenormals flush;
     RTCIntersectContext contexts[2];
     InitContexts(contexts);
+    CoherenceTuner::Call tuning(occlusion_tuner);
     for (size_t begin = 0; begin < count; begin += kPacketSize) {
       const int active = static_cast<int>(std::min<size_t>(kPacketSize, count - begin));
       alignas(64) int valid[kPacketSize];
       alignas(64) RTCRay16 packet;
       LoadPacket(rays + begin, active, valid, &packet);
       Prefetch<0>(rays + std::min(count, begin + kPacketSize), rays + std::min(count, begin + 2 * kPacketSize));
-      rtcOccluded16(valid, scene, &contexts[IsCoherent(packet, active)], &packet);
+      rtcOccluded16(valid, scene, &contexts[tuning.Coherent([&] { return IsCoherent(packet, active); })], &packet);
+      tuning.Traced();
       // Embree marks an occluded ray by setting tfar to -inf.
       for (int i = 0; i < active; ++i) occluded[begin + i] = packet.tfar[i] == -std::numeric_limits<float>::infinity();
     }
@@ -361,6 +466,7 @@ struct RayCaster::Impl {
     [[maybe_unused]] const ScopedFlushDenormals flush;
     RTCIntersectContext contexts[2];
     InitContexts(contexts);
+    CoherenceTuner::Call tuning(occlusion_tuner);
     alignas(64) int valid[kPacketSize];
     alignas(64) RTCRay16 packet;
     for (int i = 0; i < kPacketSize; ++i) {  // Embree writes only tfar of an occlusion packet
@@ -386,7 +492,8 @@ struct RayCaster::Impl {
         packet.dir_z[i] = 1.0f;
         packet.tfar[i] = -std::numeric_limits<float>::infinity();
       }
-      rtcOccluded16(valid, scene, &contexts[IsCoherent(packet, active)], &packet);
+      rtcOccluded16(valid, scene, &contexts[tuning.Coherent([&] { return IsCoherent(packet, active); })], &packet);
+      tuning.Traced();
       for (int i = 0; i < active; ++i) {
         occluded[begin + i] = (valid[i] != 0) & (packet.tfar[i] == -std::numeric_limits<float>::infinity());
       }
@@ -514,6 +621,10 @@ void RayCaster::OccludedBatch(const LocalRayBatch& rays, std::span<uint8_t> occl
     impl_->OccludedLocalChunk(rays, begin, std::min(kChunkRays, count - begin), occluded.data());
   });
 }
+
+void RayCaster::SetCoherentOcclusion(CoherentTraversal policy) { impl_->occlusion_tuner.SetPolicy(policy); }
+
+bool RayCaster::OcclusionUsesCoherent() const { return impl_->occlusion_tuner.UsesCoherent(); }
 
 NearestSurface RayCaster::Nearest(const Eigen::Vector3d& point_m, double max_distance_m) const {
   NearestSurface result;

@@ -45,6 +45,10 @@ struct LocalRayBatch {
   size_t size() const { return t_far.size(); }
 };
 
+// Whether occlusion packets that suit Embree's coherent traversal take it: kAuto measures both
+// modes now and then and takes the faster, the others force one (for tests and benchmarks).
+enum class CoherentTraversal { kAuto, kNever, kAlways };
+
 struct NearestSurface {
   bool found = false;  // false when nothing lies within the query radius
   double distance_m = std::numeric_limits<double>::infinity();
@@ -77,6 +81,10 @@ class RayCaster {
   // `occluded[i]` is 1 when a triangle lies on ray i. Same packets and results as OccludedBatch on
   // the equivalent double rays.
   void OccludedBatch(const LocalRayBatch& rays, std::span<uint8_t> occluded) const;
+  // Occlusion results do not depend on these: only their speed does. Set the policy while no query
+  // runs; OcclusionUsesCoherent says what kAuto chose last.
+  void SetCoherentOcclusion(CoherentTraversal policy);
+  bool OcclusionUsesCoherent() const;
 
   // Nearest surface point to `point_m` within `max_distance_m` (rtcPointQuery, exact
   // point-triangle distance).

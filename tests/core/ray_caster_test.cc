@@ -294,6 +294,61 @@ TEST_P(RayCasterTest, LocalFloatBatchesMatchDoubleRays) {
   EXPECT_THROW(caster_.OccludedBatch(short_origin, local_occluded), InternalError);
 }
 
+// Surface points traced back to a camera, as the evaluation traces them: tiles of 16 x 16 points 4 mm
+// apart suit the coherent traversal. Whether such packets take it (forced either way, or measured)
+// changes no occlusion result, for double and for local float rays, on faces the camera sees and
+// on faces the cube hides, along the face diagonals (two triangles' shared edge) and its edges.
+TEST_P(RayCasterTest, OcclusionDoesNotDependOnTheTraversalMode) {
+  const Eigen::Vector3d camera = center_m_ + Eigen::Vector3d(3.0, -8.0, 2.5);
+  const Eigen::Vector3d origin_m = caster_.mesh().origin_m;
+  std::vector<Ray> rays;
+  std::array<std::vector<float>, 7> arrays;
+  for (int f = 0; f < 6; ++f) {
+    const Face& face = kFaces[f];
+    for (int tile_u = 0; tile_u < 4; ++tile_u) {
+      for (int tile_v = 0; tile_v < 4; ++tile_v) {
+        for (int i = 0; i < 16; ++i) {
+          for (int j = 0; j < 16; ++j) {
+            // Tiles on the diagonal put points exactly on the shared edge (u = v) and at the border.
+            const double u = -1.0 + 0.5 * tile_u + 0.004 * i, v = -1.0 + 0.5 * tile_v + 0.004 * j;
+            const Eigen::Vector3d point = center_m_ + face.normal + u * face.u + v * face.v;
+            const Eigen::Vector3d start = point + 1e-4 * face.normal;
+            const Eigen::Vector3d direction = camera - start;
+            rays.push_back(MakeRay(start, direction, 0.0, 1.0));
+            const Eigen::Vector3d local = start - origin_m;
+            const float values[7] = {static_cast<float>(local.x()),     static_cast<float>(local.y()),
+                                     static_cast<float>(local.z()),     static_cast<float>(direction.x()),
+                                     static_cast<float>(direction.y()), static_cast<float>(direction.z()),
+                                     1.0f};
+            for (int k = 0; k < 7; ++k) arrays[k].push_back(values[k]);
+          }
+        }
+      }
+    }
+  }
+  const LocalRayBatch batch{arrays[0], arrays[1], arrays[2], arrays[3], arrays[4], arrays[5], arrays[6]};
+  const size_t n = rays.size();
+  std::vector<uint8_t> expected(n);
+  int num_occluded = 0;
+  for (size_t i = 0; i < n; ++i) num_occluded += expected[i] = caster_.Occluded(rays[i]);
+  // The camera sees three faces; points on the other three are hidden by the cube.
+  EXPECT_GT(num_occluded, static_cast<int>(n) / 3);
+  EXPECT_LT(num_occluded, static_cast<int>(n) * 2 / 3);
+  for (const CoherentTraversal policy : {CoherentTraversal::kNever, CoherentTraversal::kAlways,
+                                         CoherentTraversal::kAuto}) {
+    caster_.SetCoherentOcclusion(policy);
+    std::vector<uint8_t> occluded(n, 7), local_occluded(n, 7);
+    for (int round = 0; round < 8; ++round) {  // kAuto: timed rounds, then the mode it chose
+      caster_.OccludedBatch(rays, occluded);
+      caster_.OccludedBatch(batch, local_occluded);
+      for (size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(occluded[i], expected[i]) << "ray " << i << ", policy " << static_cast<int>(policy);
+        ASSERT_EQ(local_occluded[i], expected[i]) << "ray " << i << ", policy " << static_cast<int>(policy);
+      }
+    }
+  }
+}
+
 TEST_P(RayCasterTest, NearestOutsideInFaceEdgeAndCornerRegions) {
   struct Case {
     Eigen::Vector3d offset, closest_offset;
