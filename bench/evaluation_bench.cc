@@ -14,7 +14,9 @@
 // traversal modes tried and the faster one taken as the baseline.
 //
 // Usage: bench_evaluation [RINGS [ASSETS_DIR]]   (RINGS of 25 views of the 1M tower, default 20;
-//        bench_evaluation RINGS profile          only the 1M tower's per-view loop, for perf)
+//        bench_evaluation RINGS profile          only the 1M tower's per-view loop, for perf;
+//        bench_evaluation RINGS profile-tower [auto|never|always]   only the tower mission's
+//        per-view loop, with RayCaster's coherent-traversal policy for occlusion)
 #include <embree3/rtcore.h>
 #include <pmmintrin.h>
 #include <sys/resource.h>
@@ -50,7 +52,7 @@ constexpr double kRadius_m = 10.0, kHeight_m = 60.0;
 constexpr int kRings = 20, kViewsPerRing = 25;  // 500 views
 constexpr int kBareViews = 50;                  // views of the 1M tower whose rays the bare loop replays
 constexpr size_t kChunkRays = 4096;
-constexpr int kRepetitions = 3;                 // best of, for both sides of the ratio
+constexpr int kRepetitions = 5;                 // best of, for both sides of the ratio
 
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
@@ -159,81 +161,79 @@ CapturedRays CaptureRays(const nook::Plan& plan, const nook::RayCaster& caster,
   return rays;
 }
 
-struct BareResult {
-  Timing timing;
-  size_t occluded = 0;
-  const char* mode = "";
-  double cpu_s[2] = {0, 0};  // default, coherent traversal
-};
-
 // The bare loop: the mesh in its own Embree scene (same float vertices), the captured rays in
-// full 16-wide packets, TBB tasks of 4096 rays. Tries Embree's default and coherent traversal and
-// returns the faster (by CPU time).
-BareResult BareOccluded(const nook::Mesh& mesh, const CapturedRays& rays) {
-  RTCDevice device = rtcNewDevice(nullptr);
-  RTCScene scene = rtcNewScene(device);
-  RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                                3 * sizeof(float), mesh.positions.size()));
-  for (size_t i = 0; i < mesh.positions.size(); ++i) std::copy_n(mesh.positions[i].data(), 3, vertices + 3 * i);
-  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                  3 * sizeof(unsigned), mesh.triangles.size()));
-  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
-    for (int k = 0; k < 3; ++k) indices[3 * t + k] = static_cast<unsigned>(mesh.triangles[t][k]);
-  }
-  rtcCommitGeometry(geometry);
-  rtcAttachGeometry(scene, geometry);
-  rtcReleaseGeometry(geometry);
-  rtcCommitScene(scene);
-  const size_t count = rays.size();
-  std::vector<uint8_t> occluded(count);
-  BareResult best;
-  for (const bool coherent : {false, true}) {
-    Timing timing;
-    for (int repetition = 0; repetition < kRepetitions; ++repetition) {
-      timing.Measure([&] {
-        const size_t chunks = (count + kChunkRays - 1) / kChunkRays;
-        tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
-          const unsigned csr = _mm_getcsr();
-          _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
-          _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
-          RTCIntersectContext context;
-          rtcInitIntersectContext(&context);
-          if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-          alignas(64) RTCRay16 packet;
-          alignas(64) int valid[16];
-          for (int i = 0; i < 16; ++i) {
-            packet.tnear[i] = 0.0f;
-            packet.time[i] = 0.0f;
-            packet.mask[i] = 0xFFFFFFFFu;
-            packet.id[i] = 0;
-            packet.flags[i] = 0;
-          }
-          float* targets[7] = {packet.org_x, packet.org_y, packet.org_z, packet.dir_x,
-                               packet.dir_y, packet.dir_z, packet.tfar};
-          const size_t end = std::min(count, (chunk + 1) * kChunkRays);
-          for (size_t begin = chunk * kChunkRays; begin < end; begin += 16) {
-            const int active = static_cast<int>(std::min<size_t>(16, end - begin));
-            for (int k = 0; k < 7; ++k) std::copy_n(rays.arrays[k].data() + begin, active, targets[k]);
-            for (int i = 0; i < 16; ++i) valid[i] = i < active ? -1 : 0;
-            rtcOccluded16(valid, scene, &context, &packet);
-            for (int i = 0; i < active; ++i) occluded[begin + i] = packet.tfar[i] < 0;
-          }
-          _mm_setcsr(csr);
-        });
-      });
+// full 16-wide packets, TBB tasks of 4096 rays, in Embree's default or coherent traversal.
+class BareLoop {
+ public:
+  BareLoop(const nook::Mesh& mesh, const CapturedRays& rays) : rays_(rays), occluded_(rays.size()) {
+    device_ = rtcNewDevice(nullptr);
+    scene_ = rtcNewScene(device_);
+    RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                                  RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                                  mesh.positions.size()));
+    for (size_t i = 0; i < mesh.positions.size(); ++i) std::copy_n(mesh.positions[i].data(), 3, vertices + 3 * i);
+    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0,
+                                                                    RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                                                    mesh.triangles.size()));
+    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+      for (int k = 0; k < 3; ++k) indices[3 * t + k] = static_cast<unsigned>(mesh.triangles[t][k]);
     }
-    best.cpu_s[coherent] = timing.cpu_s;
-    if (timing.cpu_s < best.timing.cpu_s) {
-      best.timing = timing;
-      best.mode = coherent ? "coherent" : "default";
-    }
+    rtcCommitGeometry(geometry);
+    rtcAttachGeometry(scene_, geometry);
+    rtcReleaseGeometry(geometry);
+    rtcCommitScene(scene_);
   }
-  for (uint8_t o : occluded) best.occluded += o;
-  rtcReleaseScene(scene);
-  rtcReleaseDevice(device);
-  return best;
-}
+  BareLoop(const BareLoop&) = delete;
+  BareLoop& operator=(const BareLoop&) = delete;
+  ~BareLoop() {
+    rtcReleaseScene(scene_);
+    rtcReleaseDevice(device_);
+  }
+
+  // Traces every ray once; returns how many are occluded.
+  size_t Run(bool coherent) {
+    const size_t count = rays_.size();
+    const size_t chunks = (count + kChunkRays - 1) / kChunkRays;
+    tbb::parallel_for(size_t{0}, chunks, [&](size_t chunk) {
+      const unsigned csr = _mm_getcsr();
+      _MM_SET_FLUSH_ZERO_MODE(_MM_FLUSH_ZERO_ON);
+      _MM_SET_DENORMALS_ZERO_MODE(_MM_DENORMALS_ZERO_ON);
+      RTCIntersectContext context;
+      rtcInitIntersectContext(&context);
+      if (coherent) context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+      alignas(64) RTCRay16 packet;
+      alignas(64) int valid[16];
+      for (int i = 0; i < 16; ++i) {
+        packet.tnear[i] = 0.0f;
+        packet.time[i] = 0.0f;
+        packet.mask[i] = 0xFFFFFFFFu;
+        packet.id[i] = 0;
+        packet.flags[i] = 0;
+      }
+      float* targets[7] = {packet.org_x, packet.org_y, packet.org_z, packet.dir_x,
+                           packet.dir_y, packet.dir_z, packet.tfar};
+      const size_t end = std::min(count, (chunk + 1) * kChunkRays);
+      for (size_t begin = chunk * kChunkRays; begin < end; begin += 16) {
+        const int active = static_cast<int>(std::min<size_t>(16, end - begin));
+        for (int k = 0; k < 7; ++k) std::copy_n(rays_.arrays[k].data() + begin, active, targets[k]);
+        for (int i = 0; i < 16; ++i) valid[i] = i < active ? -1 : 0;
+        rtcOccluded16(valid, scene_, &context, &packet);
+        for (int i = 0; i < active; ++i) occluded_[begin + i] = packet.tfar[i] < 0;
+      }
+      _mm_setcsr(csr);
+    });
+    size_t occluded = 0;
+    for (uint8_t o : occluded_) occluded += o;
+    return occluded;
+  }
+
+ private:
+  const CapturedRays& rays_;
+  std::vector<uint8_t> occluded_;
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+};
 
 // Evaluates `plan` once in full (views and metrics), then the ratio on the views of `ratio_plan`
 // (the same views or a prefix): the evaluation of those views (best of kRepetitions) against the
@@ -261,13 +261,25 @@ void RunScene(const char* name, const nook::Plan& plan, const nook::Plan& ratio_
   std::printf("%s: %lld samples projected after cluster culling (%.2f per ray)\n", name,
               static_cast<long long>(log.samples_tested), static_cast<double>(log.samples_tested) / log.rays);
 
-  Timing eval;
+  // The evaluation and the bare loop in each mode take turns, best of kRepetitions each, so that
+  // a change of the machine's load reaches all three alike.
+  const CapturedRays rays = CaptureRays(ratio_plan, caster, model, resolved);
+  BareLoop bare_loop(mesh, rays);
+  Timing eval, bare_modes[2];  // default, coherent traversal
   int64_t eval_rays = 0;
+  size_t occluded = 0;
   for (int repetition = 0; repetition < kRepetitions; ++repetition) {
     eval.Measure([&] { eval_rays = nook::evaluation::ObserveViews(ratio_plan, caster, model, resolved).rays; });
+    for (const bool coherent : {false, true}) bare_modes[coherent].Measure([&] { occluded = bare_loop.Run(coherent); });
   }
-  const CapturedRays rays = CaptureRays(ratio_plan, caster, model, resolved);
-  const BareResult bare = BareOccluded(mesh, rays);
+  const bool coherent_faster = bare_modes[1].cpu_s < bare_modes[0].cpu_s;
+  struct {
+    Timing timing;
+    const char* mode;
+    size_t occluded;
+    double cpu_s[2];
+  } bare{bare_modes[coherent_faster], coherent_faster ? "coherent" : "default", occluded,
+         {bare_modes[0].cpu_s, bare_modes[1].cpu_s}};
   std::printf("%s, %d views: evaluation %lld rays in %.3f s wall / %.3f s CPU: %.2f Mrays/s\n", name,
               ratio_plan.NumViewpoints(), static_cast<long long>(eval_rays), eval.wall_s, eval.cpu_s,
               eval_rays / eval.wall_s / 1e6);
@@ -275,8 +287,9 @@ void RunScene(const char* name, const nook::Plan& plan, const nook::Plan& ratio_
               "%.3f s wall / %.3f s CPU: %.2f Mrays/s\n",
               name, ratio_plan.NumViewpoints(), bare.mode, rays.size(), bare.occluded, bare.timing.wall_s,
               bare.timing.cpu_s, rays.size() / bare.timing.wall_s / 1e6);
-  std::printf("%s: bare CPU time with Embree's default traversal %.3f s, coherent %.3f s\n", name, bare.cpu_s[0],
-              bare.cpu_s[1]);
+  std::printf("%s: bare CPU time with Embree's default traversal %.3f s, coherent %.3f s; the evaluation's "
+              "packets that suit the coherent traversal measured faster in %s mode\n",
+              name, bare.cpu_s[0], bare.cpu_s[1], caster.OcclusionUsesCoherent() ? "coherent" : "default");
   std::printf("%s: ratio evaluation / bare: %.3f by wall time, %.3f by CPU time (goal >= 0.7)\n", name,
               bare.timing.wall_s / eval.wall_s, bare.timing.cpu_s / eval.cpu_s);
   std::printf("%s: peak memory so far %.1f MiB\n", name, PeakMemoryMiB());
@@ -288,8 +301,9 @@ int main(int argc, char** argv) {
   try {
     const int rings = argc > 1 ? std::max(2, std::atoi(argv[1])) : kRings;
     const bool profile = argc > 2 && std::string(argv[2]) == "profile";
+    const bool profile_tower = argc > 2 && std::string(argv[2]) == "profile-tower";
     const std::filesystem::path assets =
-        argc > 2 && !profile ? std::filesystem::path(argv[2])
+        argc > 2 && !profile && !profile_tower ? std::filesystem::path(argv[2])
                              : std::filesystem::path(__FILE__).parent_path().parent_path() / "assets";
 
     auto start = std::chrono::steady_clock::now();
@@ -313,6 +327,23 @@ int main(int argc, char** argv) {
     const nook::Plan tower_plan = nook::planner::PlanMission(mission, tower, nook::RayCaster(tower));
     nook::evaluation::EvaluateOptions tower_options;
     tower_options.spec = mission.evaluation;
+    if (profile_tower) {  // only the tower mission's per-view loop, for perf
+      tower_options.show_progress = false;
+      const nook::evaluation::EvaluateOptions resolved = nook::evaluation::ResolveOptions(tower_plan, tower_options);
+      const nook::evaluation::SurfaceModel model = nook::evaluation::BuildSurfaceModel(tower, resolved.spec.samples_per_m2);
+      nook::RayCaster caster(tower);
+      const std::string policy = argc > 3 ? argv[3] : "auto";
+      caster.SetCoherentOcclusion(policy == "never"    ? nook::CoherentTraversal::kNever
+                                  : policy == "always" ? nook::CoherentTraversal::kAlways
+                                                       : nook::CoherentTraversal::kAuto);
+      const double cpu_start = CpuSeconds();
+      for (int repetition = 0; repetition < 100; ++repetition) {
+        nook::evaluation::ObserveViews(tower_plan, caster, model, resolved);
+      }
+      std::printf("100 evaluations of the tower mission (policy %s): %.2f s CPU\n", policy.c_str(),
+                  CpuSeconds() - cpu_start);
+      return 0;
+    }
     RunScene("tower mission", tower_plan, tower_plan, tower, mission.objects, tower_options);
 
     std::printf("1M tower: built in %.2f s (P4 RTK, GSD 3 mm, stand-off %.2f m)\n", Seconds(start), plan.stand_off_m);

@@ -81,15 +81,10 @@ ObservationLog ObserveViews(const Plan& plan, const RayCaster& caster, const Sur
   log.oblique_views.assign(model.frames.size(), 0);
   VisibilityEvaluator evaluator(caster, model, plan.camera, options.visibility);
   ProgressReporter progress("views evaluated", end - begin, options.show_progress && StderrIsTerminal());
-  for (int v = begin; v < end; ++v) {
-    evaluator.EvaluateView(views[v]->Pose(), static_cast<uint32_t>(v), &log);
-    if (v == begin) {
-      // Growing a log of millions of observations by doubling copies it and faults fresh pages
-      // each time: reserve for all views at the first view's rate (+25 %) instead.
-      log.observations.reserve(static_cast<size_t>(1.25 * log.observations.size() * (end - begin)) + 1024);
-    }
-    progress.Advance();
-  }
+  std::vector<CameraPose> poses;
+  poses.reserve(end - begin);
+  for (int v = begin; v < end; ++v) poses.push_back(views[v]->Pose());
+  evaluator.EvaluateViews(poses, static_cast<uint32_t>(begin), &log, [&](int done) { progress.Advance(done); });
   progress.Finish();
   return log;
 }

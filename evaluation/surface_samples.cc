@@ -105,6 +105,7 @@ SurfaceModel BuildSurfaceModel(const Mesh& mesh, double samples_per_m2, int clus
     arrays.centroid[d].resize(n);
     arrays.normal[d].resize(n);
   }
+  arrays.bound_radius.resize(n);
   arrays.samples_per_side.resize(n);
   arrays.triangle.resize(n);
   tbb::parallel_for(0, n, [&](int i) {
@@ -124,6 +125,14 @@ SurfaceModel BuildSurfaceModel(const Mesh& mesh, double samples_per_m2, int clus
       arrays.centroid[d][i] = static_cast<float>(centroid_local[d]);
       arrays.normal[d][i] = r.normal[d];
     }
+    // The float corners and centroid are each within ~6e-8 of their coordinates' magnitude of
+    // the double ones: 1e-6 of it, and 1e-5 of the radius, cover that many times over.
+    double radius = 0;
+    for (const Eigen::Vector3d& corner : {f.a_m, Eigen::Vector3d(f.a_m + f.edge1_m), Eigen::Vector3d(f.a_m + f.edge2_m)}) {
+      radius = std::max(radius, (corner - f.centroid_m).norm());
+    }
+    radius = radius * (1 + 1e-5) + 1e-6 * (centroid_local.lpNorm<1>() + radius);
+    arrays.bound_radius[i] = static_cast<float>(radius) * (1 + 1e-6f);
     arrays.samples_per_side[i] = static_cast<uint8_t>(f.samples_per_side);
     arrays.triangle[i] = r.triangle;
   });
@@ -136,6 +145,7 @@ SurfaceModel BuildSurfaceModel(const Mesh& mesh, double samples_per_m2, int clus
   clusters.radius_m.resize(num_clusters);
   clusters.cone_axis.resize(num_clusters);
   clusters.cone_half_angle_rad.resize(num_clusters);
+  clusters.max_samples_per_side.resize(num_clusters);
   tbb::parallel_for(0, num_clusters, [&](int c) {
     Eigen::Vector3d box_lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector3d box_hi = -box_lo;
@@ -162,6 +172,8 @@ SurfaceModel BuildSurfaceModel(const Mesh& mesh, double samples_per_m2, int clus
     clusters.radius_m[c] = radius * (1 + 1e-9) + 1e-9;
     clusters.cone_axis[c] = axis;
     clusters.cone_half_angle_rad[c] = half_angle + 1e-6;
+    clusters.max_samples_per_side[c] = *std::max_element(arrays.samples_per_side.begin() + clusters.begin[c],
+                                                         arrays.samples_per_side.begin() + clusters.begin[c + 1]);
   });
   return model;
 }

@@ -58,6 +58,9 @@ static_assert(sizeof(TriangleRecord) == 64);
 struct TriangleArrays {
   std::array<std::vector<float>, 3> centroid;  // centroid - mesh origin: x, y, z
   std::array<std::vector<float>, 3> normal;    // unit geometric normal (zero when degenerate)
+  // Radius of a sphere around the centroid that holds the triangle's float corners (records), with
+  // room for their rounding.
+  std::vector<float> bound_radius;
   std::vector<uint8_t> samples_per_side;
   std::vector<uint32_t> triangle;              // index into Mesh::triangles
 };
@@ -71,6 +74,7 @@ struct TriangleClusters {
   std::vector<double> radius_m;
   std::vector<Eigen::Vector3d> cone_axis;  // unit mean normal
   std::vector<double> cone_half_angle_rad;  // every normal lies within it of the axis (>= pi: no cone)
+  std::vector<uint8_t> max_samples_per_side;  // of its triangles
   int NumClusters() const { return static_cast<int>(center_m.size()); }
 };
 

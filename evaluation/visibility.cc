@@ -3,6 +3,7 @@
 #include <sys/mman.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 #include <tbb/task_arena.h>
 
 #include <Eigen/Geometry>
@@ -19,6 +20,7 @@ namespace {
 using visibility_kernels::CentroidTests;
 using visibility_kernels::EmitAllSamples;
 using visibility_kernels::FloatSampleTable;
+using visibility_kernels::kSphereOutside;
 using visibility_kernels::PinholeView;
 using visibility_kernels::RayEndFloat;
 using visibility_kernels::SampleTable;
@@ -120,13 +122,27 @@ struct VisibilityEvaluator::Impl {
   int clusters_per_task = 1;
   // Per samples-per-side k: seen samples a view needs, max(1, ceil(min_visible_fraction k^2)).
   std::array<int, kMaxSamplesPerSide + 1> needed_samples{};
-  std::vector<BlockResult> blocks;
+  // A group of views evaluated in one parallel loop: per view its constants, per (view, block)
+  // whether the block's sphere passed and what it produced (index view * num_blocks + block).
+  struct ViewConstants {
+    Eigen::Matrix3d camera_from_world;
+    Eigen::Vector3d center_m;
+    PinholeView pinhole;
+    uint32_t index = 0;
+  };
+  struct ViewGroup {
+    std::vector<ViewConstants> views;
+    std::vector<uint8_t> block_live;
+    std::vector<BlockResult> blocks;
+    std::vector<int> live_blocks;  // blocks whose sphere passed for at least one of the views
+  };
+  // Two, so that one group merges into the log while the next is evaluated.
+  std::array<ViewGroup, 2> groups;
   // Per cluster: sin and cos of its normal cone's half angle (cos <= 0: no cone test).
   std::vector<std::array<double, 2>> cone_sin_cos;
   // Per block of clusters_per_task clusters: a sphere around its clusters' spheres, tested first.
   std::vector<Eigen::Vector3d> block_center_m;
   std::vector<double> block_radius_m;
-  std::vector<int> live_blocks;  // of this view: blocks whose sphere passed
   // The log's per-triangle count of views rejected only by incidence, counted by the blocks
   // directly (a triangle belongs to one block, so no two tasks write the same counter).
   uint16_t* oblique_views = nullptr;
@@ -305,6 +321,37 @@ struct VisibilityEvaluator::Impl {
     return n_dot / std::sqrt(gx * gx + gy * gy + gz * gz);
   }
 
+  // True when no point of triangle `r` lies within the incidence limit: those points form a disc
+  // on its plane around the foot F of the perpendicular from C, of radius n_dot tan(max
+  // incidence), and the disc lies beyond the line of one of the triangle's edges. Corner 0 at
+  // (ax, ay, az) from C, n_dot = n . (C - X) > 0. Only rejects for sure: the margin (1e-4 of the
+  // distance) is far above float rounding, and a disc beyond no single edge line is kept even
+  // where it misses the triangle near a corner.
+  bool OutsideIncidenceDisc(const TriangleRecord& r, float ax, float ay, float az, float n_dot) const {
+    const float radius = ToFloatBound(n_dot * std::sqrt(inv_cos2_max_incidence - 1));  // +inf at 90 deg
+    const float margin = 1e-4f * (std::abs(ax) + std::abs(ay) + std::abs(az) + radius);
+    const float foot[3] = {-n_dot * r.normal[0], -n_dot * r.normal[1], -n_dot * r.normal[2]};  // F - C
+    const float corners[3][3] = {{ax, ay, az},
+                                 {ax + r.edge1[0], ay + r.edge1[1], az + r.edge1[2]},
+                                 {ax + r.edge2[0], ay + r.edge2[1], az + r.edge2[2]}};
+    for (int e = 0; e < 3; ++e) {
+      const float* p = corners[e];
+      const float* q = corners[(e + 1) % 3];
+      const float* opposite = corners[(e + 2) % 3];
+      const float edge[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+      // In-plane normal of the edge, (q - p) x n, turned away from the opposite corner.
+      float m[3] = {edge[1] * r.normal[2] - edge[2] * r.normal[1], edge[2] * r.normal[0] - edge[0] * r.normal[2],
+                    edge[0] * r.normal[1] - edge[1] * r.normal[0]};
+      if (m[0] * (opposite[0] - p[0]) + m[1] * (opposite[1] - p[1]) + m[2] * (opposite[2] - p[2]) > 0) {
+        for (float& c : m) c = -c;
+      }
+      const float side = m[0] * (foot[0] - p[0]) + m[1] * (foot[1] - p[1]) + m[2] * (foot[2] - p[2]);
+      const float reach = radius + margin;
+      if (side > 0 && side * side > reach * reach * (m[0] * m[0] + m[1] * m[1] + m[2] * m[2])) return true;
+    }
+    return false;
+  }
+
   bool PinholeTriangle(const TriangleRecord& r, const PinholeView& view, Scratch& s, int* in_view_out,
                        float* cos_incidence) const {
     // Corner 0 relative to the camera centre, world axes.
@@ -345,24 +392,25 @@ struct VisibilityEvaluator::Impl {
       for (int v = 0; v < 3; ++v) {
         slack[v] = 1e-5f * (std::abs(corners[v][0]) + std::abs(corners[v][1]) + std::abs(corners[v][2]));
       }
-      // Every corner in the image, within range and incidence (a ball around C: convex; the image a
-      // convex cone), and the plane no nearer than the minimum range: so is every sample. With
-      // margins well above float rounding.
+      // Every corner in the image and within a ball around C of squared radius d2_limit (the image
+      // a convex cone, the ball convex), and the plane no nearer than the minimum range: so is every
+      // sample. With margins well above float rounding.
       constexpr float kMarginPx = 0.01f, kRelative = 1e-4f;
-      bool inside = n_dot * n_dot >= d2_min * (1 + kRelative);
-      const float d2_limit = std::min(d2_max, d2_incidence) * (1 - kRelative);
-      for (int v = 0; v < 3 && inside; ++v) {
-        const float d2 = corners[v][0] * corners[v][0] + corners[v][1] * corners[v][1] + corners[v][2] * corners[v][2];
-        const float z = corners[v][2];
-        if (!(z > 10 * slack[v]) || !(d2 <= d2_limit)) {  // in front by more than 1e-4 of the distance
-          inside = false;
-          break;
+      const bool plane_in_range = n_dot * n_dot >= d2_min * (1 + kRelative);
+      auto all_corners_inside = [&](float d2_limit) {
+        if (!plane_in_range) return false;
+        d2_limit *= 1 - kRelative;
+        for (int v = 0; v < 3; ++v) {
+          const float d2 = corners[v][0] * corners[v][0] + corners[v][1] * corners[v][1] + corners[v][2] * corners[v][2];
+          const float z = corners[v][2];
+          if (!(z > 10 * slack[v]) || !(d2 <= d2_limit)) return false;  // in front by more than 1e-4 of the distance
+          const float inv_z = 1.0f / z;
+          const float u = ffx * (corners[v][0] * inv_z) + fcx, w = ffy * (corners[v][1] * inv_z) + fcy;
+          if (!(u >= kMarginPx && w >= kMarginPx && u < width - kMarginPx && w < height - kMarginPx)) return false;
         }
-        const float inv_z = 1.0f / z;
-        const float u = ffx * (corners[v][0] * inv_z) + fcx, w = ffy * (corners[v][1] * inv_z) + fcy;
-        inside = u >= kMarginPx && w >= kMarginPx && u < width - kMarginPx && w < height - kMarginPx;
-      }
-      if (inside) {
+        return true;
+      };
+      if (all_corners_inside(std::min(d2_max, d2_incidence))) {
         const float p[3] = {px, py, pz};
         const int n = s.num_rays;
         EmitAllSamples(samples, table.b1.data(), table.b2.data(), p, r.edge1, r.edge2, view.center, ac[2], e1c[2],
@@ -386,6 +434,13 @@ struct VisibilityEvaluator::Impl {
                                    slack[v];
         }
         if (outside) return false;
+      }
+      // A triangle seen at a grazing angle, whole in the image (a side wall next to the one the
+      // camera faces): every sample counts as in view and none passes the incidence limit, so
+      // there are no rays and nothing to project.
+      if (OutsideIncidenceDisc(r, ax, ay, az, n_dot) && all_corners_inside(d2_max)) {
+        *in_view_out = samples;
+        return true;
       }
     }
     // Pass 1, branch-free (vectorised): project every sample and classify it, 0 not in the image
@@ -468,9 +523,16 @@ struct VisibilityEvaluator::Impl {
                               static_cast<float>(cy),
                               static_cast<float>(camera.width_px),
                               static_cast<float>(camera.height_px),
-                              static_cast<float>(fxfy)};
-    TestCentroids(view, tests, count, gx_in, gy_in, gz_in, nx, ny, nz, state, n_dots, distances, magnifications,
-                  gsds);
+                              static_cast<float>(fxfy),
+                              ToFloatBound(options.max_range_m) * (1 + 1e-6f)};
+    const float* bound_radius = arrays.bound_radius.data() + begin;
+    if (model.clusters.max_samples_per_side[c] > 1) {
+      TestCentroids<true>(view, tests, count, gx_in, gy_in, gz_in, nx, ny, nz, bound_radius, state, n_dots, distances,
+                          magnifications, gsds);
+    } else {
+      TestCentroids<false>(view, tests, count, gx_in, gy_in, gz_in, nx, ny, nz, bound_radius, state, n_dots, distances,
+                           magnifications, gsds);
+    }
     SqrtInPlace(distances, count);
     SqrtInPlace(gsds, count);
     const float cxw = view.center[0], cyw = view.center[1], czw = view.center[2];
@@ -492,6 +554,9 @@ struct VisibilityEvaluator::Impl {
       const int i = begin + j;
       const int k = arrays.samples_per_side[i];
       if (k > 1) {
+        // Wholly outside the view: PinholeTriangle would find no sample in it (without reading
+        // the record, a cache miss).
+        if (state[j] & kSphereOutside) continue;
         const TriangleRecord& record = model.records[i];
         s.num_rays = n;
         int in_view = 0;
@@ -513,8 +578,9 @@ struct VisibilityEvaluator::Impl {
       }
       // One sample, the centroid (a view needs it: needed_samples[1] = 1).
       ++samples_tested;
-      if (state[j] == 2) CountOblique(arrays.triangle[i]);
-      if (state[j] != 3) continue;
+      const int centroid_state = state[j] & ~kSphereOutside;
+      if (centroid_state == 2) CountOblique(arrays.triangle[i]);
+      if (centroid_state != 3) continue;
       const float ox = gx_in[j] + offset * nx[j], oy = gy_in[j] + offset * ny[j], oz = gz_in[j] + offset * nz[j];
       out[0][n] = ox;
       out[1][n] = oy;
@@ -531,9 +597,11 @@ struct VisibilityEvaluator::Impl {
     result.samples_tested += samples_tested;
   }
 
-  void RunBlock(int block, const Eigen::Matrix3d& camera_from_world, const Eigen::Vector3d& center_m,
-                const PinholeView& view, uint32_t view_index) {
-    BlockResult& result = blocks[block];
+  void RunBlock(int block, const ViewConstants& constants, BlockResult& result) {
+    const Eigen::Matrix3d& camera_from_world = constants.camera_from_world;
+    const Eigen::Vector3d& center_m = constants.center_m;
+    const PinholeView& view = constants.pinhole;
+    const uint32_t view_index = constants.index;
     result.observations.clear();
     result.rays = 0;
     result.samples_tested = 0;
@@ -633,56 +701,136 @@ VisibilityEvaluator::VisibilityEvaluator(const RayCaster& caster, const SurfaceM
 VisibilityEvaluator::~VisibilityEvaluator() = default;
 
 void VisibilityEvaluator::EvaluateView(const CameraPose& pose, uint32_t view_index, ObservationLog* log) {
+  EvaluateViews(std::span<const CameraPose>(&pose, 1), view_index, log);
+}
+
+namespace {
+
+// Views per parallel loop: one loop for several small views costs less than one each (the join
+// per view cost a third of the time on two cores), and the results held stay small.
+constexpr int kViewsPerGroup = 8;
+
+}  // namespace
+
+void VisibilityEvaluator::EvaluateViews(std::span<const CameraPose> poses, uint32_t first_view_index,
+                                        ObservationLog* log, const std::function<void(int)>& on_views_done) {
   Impl& impl = *impl_;
+  if (poses.empty()) return;
   const int num_blocks = (impl.model.clusters.NumClusters() + impl.clusters_per_task - 1) / impl.clusters_per_task;
-  impl.blocks.resize(num_blocks);
-  const Eigen::Isometry3d world_from_camera = WorldFromCamera(pose);
-  const Eigen::Matrix3d camera_from_world = world_from_camera.linear().transpose();
-  const Eigen::Vector3d center_m = world_from_camera.translation();
-  PinholeView view;
-  const Eigen::Vector3d center_local = center_m - impl.model.local_origin_m;
-  for (int i = 0; i < 3; ++i) {
-    view.center[i] = static_cast<float>(center_local[i]);
-    for (int j = 0; j < 3; ++j) view.r[i][j] = static_cast<float>(camera_from_world(i, j));
-  }
   const Eigen::Vector3d planes[4] = {
       Eigen::Vector3d(1, 0, -impl.mx_hi).normalized(), Eigen::Vector3d(-1, 0, impl.mx_lo).normalized(),
       Eigen::Vector3d(0, 1, -impl.my_hi).normalized(), Eigen::Vector3d(0, -1, impl.my_lo).normalized()};
-  for (int p = 0; p < 4; ++p) {
-    for (int j = 0; j < 3; ++j) view.planes[p][j] = static_cast<float>(planes[p][j]);
-  }
-  // Blocks whose sphere lies outside the frustum or the range hold no visible cluster: the same
-  // tests as for a cluster (RunBlock), serially over the blocks, so that only live blocks become
-  // tasks.
-  impl.live_blocks.clear();
-  for (int block = 0; block < num_blocks; ++block) {
-    const Eigen::Vector3d sphere = camera_from_world * (impl.block_center_m[block] - center_m);
-    const double r = impl.block_radius_m[block];
-    if (sphere.z() < -r || sphere.norm() - r > impl.options.max_range_m) continue;
-    bool outside = false;
-    for (const Eigen::Vector3d& plane : planes) outside = outside || plane.dot(sphere) > r;
-    if (!outside) impl.live_blocks.push_back(block);
-  }
   if (log->oblique_views.size() != impl.model.frames.size()) log->oblique_views.assign(impl.model.frames.size(), 0);
   impl.oblique_views = log->oblique_views.data();
-  tbb::parallel_for(0, static_cast<int>(impl.live_blocks.size()), [&](int live) {
-    impl.RunBlock(impl.live_blocks[live], camera_from_world, center_m, view, view_index);
-  });
-  // (A log that grows by reallocation gets the hint for its new storage at the next view.)
-  const std::vector<Observation>& observations = log->observations;
-  constexpr size_t kHintBytes = size_t{8} << 20;  // worth a hint from a few huge pages on
-  if (observations.data() != impl.advised_log && observations.capacity() * sizeof(Observation) >= kHintBytes) {
-    AdviseHugePages(observations.data(), observations.capacity() * sizeof(Observation));
-    impl.advised_log = observations.data();
+
+  // The views of a group and the blocks they need. Blocks whose sphere lies outside the frustum or
+  // the range hold no visible cluster: the same tests as for a cluster (RunBlock), serially over
+  // the blocks, so that only live blocks become work.
+  auto prepare = [&](Impl::ViewGroup& group, int first, int count) {
+    group.views.resize(count);
+    group.blocks.resize(static_cast<size_t>(count) * num_blocks);
+    group.block_live.assign(static_cast<size_t>(count) * num_blocks, 0);
+    std::vector<uint8_t> any_live(num_blocks, 0);
+    for (int v = 0; v < count; ++v) {
+      Impl::ViewConstants& constants = group.views[v];
+      const Eigen::Isometry3d world_from_camera = WorldFromCamera(poses[first + v]);
+      constants.camera_from_world = world_from_camera.linear().transpose();
+      constants.center_m = world_from_camera.translation();
+      constants.index = first_view_index + static_cast<uint32_t>(first + v);
+      PinholeView& view = constants.pinhole;
+      const Eigen::Vector3d center_local = constants.center_m - impl.model.local_origin_m;
+      for (int i = 0; i < 3; ++i) {
+        view.center[i] = static_cast<float>(center_local[i]);
+        for (int j = 0; j < 3; ++j) view.r[i][j] = static_cast<float>(constants.camera_from_world(i, j));
+      }
+      for (int p = 0; p < 4; ++p) {
+        for (int j = 0; j < 3; ++j) view.planes[p][j] = static_cast<float>(planes[p][j]);
+      }
+      for (int block = 0; block < num_blocks; ++block) {
+        const Eigen::Vector3d sphere = constants.camera_from_world * (impl.block_center_m[block] - constants.center_m);
+        const double r = impl.block_radius_m[block];
+        if (sphere.z() < -r || sphere.norm() - r > impl.options.max_range_m) continue;
+        bool outside = false;
+        for (const Eigen::Vector3d& plane : planes) outside = outside || plane.dot(sphere) > r;
+        if (outside) continue;
+        group.block_live[static_cast<size_t>(v) * num_blocks + block] = 1;
+        any_live[block] = 1;
+      }
+    }
+    group.live_blocks.clear();
+    for (int block = 0; block < num_blocks; ++block) {
+      if (any_live[block]) group.live_blocks.push_back(block);
+    }
+  };
+  // One task per block for all the group's views: a triangle belongs to one block, so no two
+  // tasks count into the same oblique-view counter.
+  auto run = [&](Impl::ViewGroup& group) {
+    const int count = static_cast<int>(group.views.size());
+    tbb::parallel_for(0, static_cast<int>(group.live_blocks.size()), [&](int live) {
+      const int block = group.live_blocks[live];
+      for (int v = 0; v < count; ++v) {
+        const size_t slot = static_cast<size_t>(v) * num_blocks + block;
+        if (group.block_live[slot]) impl.RunBlock(block, group.views[v], group.blocks[slot]);
+      }
+    });
+  };
+  // Concatenating view by view in block order keeps the log independent of the thread count and
+  // of the grouping. The first group's size sets the reserve for all (+25 %): growing a log of
+  // millions of observations by doubling copies it and faults fresh pages each time.
+  const size_t log_size_before = log->observations.size();
+  auto merge = [&](const Impl::ViewGroup& group, bool first_group) {
+    const int count = static_cast<int>(group.views.size());
+    size_t added = 0;
+    for (int v = 0; v < count; ++v) {
+      for (const int block : group.live_blocks) {
+        const size_t slot = static_cast<size_t>(v) * num_blocks + block;
+        if (group.block_live[slot]) added += group.blocks[slot].observations.size();
+      }
+    }
+    std::vector<Observation>& observations = log->observations;
+    if (first_group && poses.size() > static_cast<size_t>(count)) {
+      observations.reserve(log_size_before + static_cast<size_t>(1.25 * added * poses.size() / count) + 1024);
+    } else if (observations.size() + added > observations.capacity()) {
+      observations.reserve(std::max(observations.size() + added, 2 * observations.capacity()));
+    }
+    constexpr size_t kHintBytes = size_t{8} << 20;  // worth a hint from a few huge pages on
+    if (observations.data() != impl.advised_log && observations.capacity() * sizeof(Observation) >= kHintBytes) {
+      AdviseHugePages(observations.data(), observations.capacity() * sizeof(Observation));
+      impl.advised_log = observations.data();
+    }
+    for (int v = 0; v < count; ++v) {
+      for (const int block : group.live_blocks) {
+        const size_t slot = static_cast<size_t>(v) * num_blocks + block;
+        if (!group.block_live[slot]) continue;
+        const BlockResult& result = group.blocks[slot];
+        observations.insert(observations.end(), result.observations.begin(), result.observations.end());
+        log->rays += result.rays;
+        log->samples_tested += result.samples_tested;
+      }
+      ++log->views;
+    }
+  };
+
+  // Group g runs while group g - 1 merges (the merge touches the log only, the blocks their own
+  // results and oblique counters).
+  const int num_views = static_cast<int>(poses.size());
+  int pending = -1;  // the group waiting to merge, and its views
+  int pending_count = 0;
+  for (int first = 0, g = 0; first < num_views; first += kViewsPerGroup, ++g) {
+    const int count = std::min(kViewsPerGroup, num_views - first);
+    Impl::ViewGroup& group = impl.groups[g & 1];
+    prepare(group, first, count);
+    if (pending < 0) {
+      run(group);
+    } else {
+      tbb::parallel_invoke([&] { merge(impl.groups[pending & 1], pending == 0); }, [&] { run(group); });
+      if (on_views_done) on_views_done(pending_count);
+    }
+    pending = g;
+    pending_count = count;
   }
-  // Concatenating in block order keeps the log independent of the thread count.
-  for (const int live : impl.live_blocks) {
-    const BlockResult& block = impl.blocks[live];
-    log->observations.insert(log->observations.end(), block.observations.begin(), block.observations.end());
-    log->rays += block.rays;
-    log->samples_tested += block.samples_tested;
-  }
-  ++log->views;
+  merge(impl.groups[pending & 1], pending == 0);
+  if (on_views_done) on_views_done(pending_count);
 }
 
 }  // namespace nook::evaluation

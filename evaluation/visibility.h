@@ -57,8 +57,8 @@ struct ObservationLog {
   int views = 0;                          // views evaluated
 };
 
-// Evaluates views against a mesh. Thread-safe after construction except EvaluateView, which uses
-// internal scratch: call it from one thread at a time (it parallelises internally with TBB).
+// Evaluates views against a mesh. Thread-safe after construction except EvaluateView(s), which use
+// internal scratch: call them from one thread at a time (they parallelise internally with TBB).
 class VisibilityEvaluator {
  public:
   // All references must outlive the evaluator. `model` must be BuildSurfaceModel(caster.mesh()).
@@ -68,6 +68,12 @@ class VisibilityEvaluator {
 
   // Appends the view's observations to `log` (results do not depend on the thread count).
   void EvaluateView(const CameraPose& pose, uint32_t view_index, ObservationLog* log);
+  // The same for many views, indices first_view_index, first_view_index + 1, ...: the same log as
+  // one EvaluateView after another. Views go through in groups of a few, one parallel loop each,
+  // and a group's merge into the log overlaps the next group's work; `on_views_done(n)` is called
+  // (on this thread) after each group with its number of views, for progress.
+  void EvaluateViews(std::span<const CameraPose> poses, uint32_t first_view_index, ObservationLog* log,
+                     const std::function<void(int)>& on_views_done = {});
 
  private:
   struct Impl;

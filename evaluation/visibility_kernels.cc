@@ -39,17 +39,20 @@ const FloatSampleTable& SampleTableFloat(int k) {
 // member). state: 0 back-facing, 1 not in the image or out of range, 2 in the image but too
 // oblique, 3 passes every test but occlusion. Also n . (C - X), |C - X|^2, the magnification and
 // its inverse (A_world / A_px, the squared GSD of a one-sample triangle).
+template <bool kSphereTest>
 void TestCentroids(const PinholeView& view, const CentroidTests& t, int count, const float* __restrict gx_in,
                    const float* __restrict gy_in, const float* __restrict gz_in, const float* __restrict nx,
-                   const float* __restrict ny, const float* __restrict nz, int* __restrict state,
-                   float* __restrict n_dots, float* __restrict distances2, float* __restrict magnifications,
-                   float* __restrict inverse_magnifications) {
+                   const float* __restrict ny, const float* __restrict nz, const float* __restrict bound_radius,
+                   int* __restrict state, float* __restrict n_dots, float* __restrict distances2,
+                   float* __restrict magnifications, float* __restrict inverse_magnifications) {
   const float cxw = view.center[0], cyw = view.center[1], czw = view.center[2];
   const float r00 = view.r[0][0], r01 = view.r[0][1], r02 = view.r[0][2];
   const float r10 = view.r[1][0], r11 = view.r[1][1], r12 = view.r[1][2];
   const float r20 = view.r[2][0], r21 = view.r[2][1], r22 = view.r[2][2];
   const float d2_min = t.d2_min, d2_max = t.d2_max, cos2 = t.cos2_max_incidence;
   const float fx = t.fx, fy = t.fy, cx = t.cx, cy = t.cy, width = t.width, height = t.height, fxfy = t.fxfy;
+  const float max_range = t.max_range;
+  const float(&planes)[4][3] = view.planes;
   for (int j = 0; j < count; ++j) {
     const float gx = gx_in[j] - cxw, gy = gy_in[j] - cyw, gz = gz_in[j] - czw;  // centroid - C
     const float n_dot = -(nx[j] * gx + ny[j] * gy + nz[j] * gz);
@@ -64,13 +67,34 @@ void TestCentroids(const PinholeView& view, const CentroidTests& t, int count, c
                      static_cast<int>(distance2 <= d2_max) & static_cast<int>(u >= 0) & static_cast<int>(v >= 0) &
                      static_cast<int>(u < width) & static_cast<int>(v < height);
     const int steep = static_cast<int>(n_dot * n_dot >= cos2 * distance2);
-    state[j] = front * (1 + seen + (seen & steep));
+    int outside = 0;
+    if constexpr (kSphereTest) {
+      // With a slack of 1e-5 of the distance (as PinholeTriangle's corner tests).
+      const float reach = bound_radius[j] + 1e-5f * (std::abs(xc) + std::abs(yc) + std::abs(zc));
+      const float far = max_range + reach;
+      outside = static_cast<int>(zc < -reach) | static_cast<int>(distance2 > far * far);
+      for (int p = 0; p < 4; ++p) {
+        outside |= static_cast<int>(planes[p][0] * xc + planes[p][1] * yc + planes[p][2] * zc > reach);
+      }
+    }
+    state[j] = front * (1 + seen + (seen & steep) + kSphereOutside * outside);
     n_dots[j] = n_dot;
     distances2[j] = distance2;
     magnifications[j] = fxfy * n_dot * (inv_z * inv_z * inv_z);
     inverse_magnifications[j] = zc * zc * zc / (fxfy * n_dot);
   }
 }
+
+template void TestCentroids<false>(const PinholeView&, const CentroidTests&, int, const float* __restrict,
+                                   const float* __restrict, const float* __restrict, const float* __restrict,
+                                   const float* __restrict, const float* __restrict, const float* __restrict,
+                                   int* __restrict, float* __restrict, float* __restrict, float* __restrict,
+                                   float* __restrict);
+template void TestCentroids<true>(const PinholeView&, const CentroidTests&, int, const float* __restrict,
+                                  const float* __restrict, const float* __restrict, const float* __restrict,
+                                  const float* __restrict, const float* __restrict, const float* __restrict,
+                                  int* __restrict, float* __restrict, float* __restrict, float* __restrict,
+                                  float* __restrict);
 
 // Rays for all `samples` samples of a triangle that lies inside the image and the range and incidence
 // limits as a whole (vectorised). Sample j is p + b1[j] edge1 + b2[j] edge2 relative to the camera

@@ -41,16 +41,26 @@ struct CentroidTests {
   float cos2_max_incidence;
   float fx, fy, cx, cy, width, height;  // pinhole intrinsics, pixels
   float fxfy;
+  float max_range;  // metres, +inf when unlimited
 };
+
+// TestCentroids' state bit for a triangle wholly outside the view: its bounding sphere lies beyond a
+// frustum side plane, behind the camera or out of range, with a margin far above float rounding.
+constexpr int kSphereOutside = 4;
 
 // Facing and the tests of one sample at the centroid of each of `count` triangles, branch-free so
 // that it vectorises (a free function with restrict pointers: GCC does not vectorise it as a
 // member). state: 0 back-facing, 1 not in the image or out of range, 2 in the image but too
-// oblique, 3 passes every test but occlusion. Also n . (C - X), |C - X|^2, the magnification and
-// its inverse (A_world / A_px, the squared GSD of a one-sample triangle).
+// oblique, 3 passes every test but occlusion; plus kSphereOutside for a front-facing triangle whose
+// sphere of `bound_radius` around the centroid lies outside the view. Also n . (C - X), |C - X|^2,
+// the magnification and its inverse (A_world / A_px, the squared GSD of a one-sample triangle).
+// kSphereTest false leaves the sphere test out (a cluster of one-sample triangles, which the
+// centroid decides; bound_radius is not read).
+template <bool kSphereTest>
 void TestCentroids(const PinholeView& view, const CentroidTests& t, int count, const float* __restrict gx_in,
                    const float* __restrict gy_in, const float* __restrict gz_in, const float* __restrict nx,
-                   const float* __restrict ny, const float* __restrict nz, int* __restrict state,
+                   const float* __restrict ny, const float* __restrict nz, const float* __restrict bound_radius,
+                   int* __restrict state,
                    float* __restrict n_dots, float* __restrict distances2, float* __restrict magnifications,
                    float* __restrict inverse_magnifications);
 

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/ray_caster.h"
 #include "evaluation/evaluate.h"
+#include "evaluation/visibility.h"
 #include "tests/evaluation/synthetic_scenes.h"
 #include "tests/test_support.h"
 
@@ -69,6 +70,45 @@ TEST(Coverage, ResultsDoNotDependOnTheThreadCount) {
     many = CoverageJson(plan, mesh, EvaluatePlan(plan, mesh, {}, QuietOptions())).dump();
   }
   EXPECT_EQ(one, many);
+}
+
+// Views in groups (with a group's merge overlapping the next group's work) give the log of one
+// view after another, observation for observation, on 1 and 8 threads; progress adds up.
+TEST(Coverage, GroupedViewsGiveTheLogOfOneViewAfterAnother) {
+  const Mesh mesh = MakeFacade(0.5);
+  const Plan plan = FacadePlan();
+  const EvaluateOptions options = ResolveOptions(plan, QuietOptions());
+  const SurfaceModel model = BuildSurfaceModel(mesh, options.spec.samples_per_m2);
+  const RayCaster caster(mesh);
+  std::vector<CameraPose> poses;
+  for (const Viewpoint* v : plan.Viewpoints()) poses.push_back(v->Pose());
+  ASSERT_GT(poses.size(), 17u);  // more than two groups, the last one partial
+  ObservationLog single;
+  {
+    VisibilityEvaluator evaluator(caster, model, plan.camera, options.visibility);
+    for (size_t v = 0; v < poses.size(); ++v) evaluator.EvaluateView(poses[v], static_cast<uint32_t>(v + 3), &single);
+  }
+  ASSERT_GT(single.observations.size(), 100u);
+  for (const int threads : {1, 8}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    VisibilityEvaluator evaluator(caster, model, plan.camera, options.visibility);
+    ObservationLog grouped;
+    int done = 0;
+    evaluator.EvaluateViews(poses, 3, &grouped, [&](int n) { done += n; });
+    EXPECT_EQ(done, static_cast<int>(poses.size()));
+    EXPECT_EQ(grouped.views, single.views);
+    EXPECT_EQ(grouped.rays, single.rays);
+    EXPECT_EQ(grouped.samples_tested, single.samples_tested);
+    EXPECT_EQ(grouped.oblique_views, single.oblique_views);
+    ASSERT_EQ(grouped.observations.size(), single.observations.size()) << threads << " threads";
+    for (size_t i = 0; i < single.observations.size(); ++i) {
+      const Observation& a = grouped.observations[i];
+      const Observation& b = single.observations[i];
+      ASSERT_TRUE(a.triangle == b.triangle && a.view == b.view && a.gsd_m == b.gsd_m &&
+                  a.cos_incidence == b.cos_incidence)
+          << "observation " << i << ", " << threads << " threads";
+    }
+  }
 }
 
 TEST(Coverage, ShardsMergeIntoTheSingleRunResult) {
