@@ -260,6 +260,8 @@ void RunScene(const char* name, const nook::Plan& plan, const nook::Plan& ratio_
               evaluation.mission.target.Fraction(), 1000 * evaluation.mission.target.gsd_m.p50);
   std::printf("%s: %lld samples projected after cluster culling (%.2f per ray)\n", name,
               static_cast<long long>(log.samples_tested), static_cast<double>(log.samples_tested) / log.rays);
+  // Before the ratio's runs, which hold the bare loop's own scene and the captured rays besides.
+  std::printf("%s: peak memory of the process after the full evaluation %.1f MiB\n", name, PeakMemoryMiB());
 
   // The evaluation and the bare loop in each mode take turns, best of kRepetitions each, so that
   // a change of the machine's load reaches all three alike.
@@ -292,7 +294,6 @@ void RunScene(const char* name, const nook::Plan& plan, const nook::Plan& ratio_
               name, bare.cpu_s[0], bare.cpu_s[1], caster.OcclusionUsesCoherent() ? "coherent" : "default");
   std::printf("%s: ratio evaluation / bare: %.3f by wall time, %.3f by CPU time (goal >= 0.7)\n", name,
               bare.timing.wall_s / eval.wall_s, bare.timing.cpu_s / eval.cpu_s);
-  std::printf("%s: peak memory so far %.1f MiB\n", name, PeakMemoryMiB());
 }
 
 }  // namespace
@@ -350,7 +351,7 @@ int main(int argc, char** argv) {
     nook::Plan first = plan;  // the ratio on the first views: their rays fit in memory
     first.strips.resize(std::min<size_t>(plan.strips.size(), kBareViews / kViewsPerRing));
     RunScene("1M tower", plan, first, mesh, {}, {});
-    std::printf("peak memory: %.1f MiB\n", PeakMemoryMiB());
+    std::printf("peak memory of the process with the ratio's runs: %.1f MiB\n", PeakMemoryMiB());
     return 0;
   } catch (const std::exception& error) {
     std::fprintf(stderr, "bench_evaluation: %s\n", error.what());

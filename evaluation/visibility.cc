@@ -775,9 +775,11 @@ void VisibilityEvaluator::EvaluateViews(std::span<const CameraPose> poses, uint3
     });
   };
   // Concatenating view by view in block order keeps the log independent of the thread count and
-  // of the grouping. The first group's size sets the reserve for all (+25 %): growing a log of
-  // millions of observations by doubling copies it and faults fresh pages each time.
+  // of the grouping. The log is reserved for all the views at the rate of those merged so far:
+  // growing a log of millions of observations by doubling copies it and faults fresh pages each
+  // time.
   const size_t log_size_before = log->observations.size();
+  int views_merged = 0;
   auto merge = [&](const Impl::ViewGroup& group, bool first_group) {
     const int count = static_cast<int>(group.views.size());
     size_t added = 0;
@@ -788,10 +790,16 @@ void VisibilityEvaluator::EvaluateViews(std::span<const CameraPose> poses, uint3
       }
     }
     std::vector<Observation>& observations = log->observations;
-    if (first_group && poses.size() > static_cast<size_t>(count)) {
-      observations.reserve(log_size_before + static_cast<size_t>(1.25 * added * poses.size() / count) + 1024);
-    } else if (observations.size() + added > observations.capacity()) {
-      observations.reserve(std::max(observations.size() + added, 2 * observations.capacity()));
+    views_merged += count;
+    const size_t needed = observations.size() + added;
+    if ((first_group && poses.size() > static_cast<size_t>(count)) || needed > observations.capacity()) {
+      // For all views at the rate so far, generously the first time (the first views may see
+      // less than the rest; reserved pages that are never written cost address space, not
+      // memory), +10 % later, when the rate is known better. Doubling would hold twice the log
+      // during the copy.
+      const double rate = static_cast<double>(needed - log_size_before) / views_merged;
+      const double margin = first_group ? 2.0 : 1.1;
+      observations.reserve(std::max(needed, log_size_before + static_cast<size_t>(margin * rate * poses.size()) + 1024));
     }
     constexpr size_t kHintBytes = size_t{8} << 20;  // worth a hint from a few huge pages on
     if (observations.data() != impl.advised_log && observations.capacity() * sizeof(Observation) >= kHintBytes) {
