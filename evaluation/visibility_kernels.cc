@@ -6,6 +6,15 @@
 
 #include <array>
 
+// The branch-free loops below also get an AVX2 build, picked at load time where the CPU has it
+// (8 floats a step instead of 4). AVX2 alone, not FMA: the same operations with the same rounding,
+// so the results are bit-identical on every x86-64 CPU.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define NOOK_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define NOOK_AVX2_CLONES
+#endif
+
 namespace nook::evaluation::visibility_kernels {
 
 // Barycentric sample tables for every k, built once (k <= 32: 11,440 entries in all).
@@ -40,7 +49,7 @@ const FloatSampleTable& SampleTableFloat(int k) {
 // oblique, 3 passes every test but occlusion. Also n . (C - X), |C - X|^2, the magnification and
 // its inverse (A_world / A_px, the squared GSD of a one-sample triangle).
 template <bool kSphereTest>
-void TestCentroids(const PinholeView& view, const CentroidTests& t, int count, const float* __restrict gx_in,
+NOOK_AVX2_CLONES void TestCentroids(const PinholeView& view, const CentroidTests& t, int count, const float* __restrict gx_in,
                    const float* __restrict gy_in, const float* __restrict gz_in, const float* __restrict nx,
                    const float* __restrict ny, const float* __restrict nz, const float* __restrict bound_radius,
                    int* __restrict state, float* __restrict n_dots, float* __restrict distances2,
@@ -100,7 +109,7 @@ template void TestCentroids<true>(const PinholeView&, const CentroidTests&, int,
 // limits as a whole (vectorised). Sample j is p + b1[j] edge1 + b2[j] edge2 relative to the camera
 // centre (p: corner 0 + the surface offset); its depth zc0 + b1[j] ze1 + b2[j] ze2; magnification
 // scale / z^3. The arrays are those of Scratch from the first free ray on.
-void EmitAllSamples(int samples, const float* __restrict b1s, const float* __restrict b2s, const float p[3],
+NOOK_AVX2_CLONES void EmitAllSamples(int samples, const float* __restrict b1s, const float* __restrict b2s, const float p[3],
                     const float edge1[3], const float edge2[3], const float center[3], float zc0, float ze1, float ze2,
                     float scale, float ray_end, float* __restrict ox, float* __restrict oy, float* __restrict oz,
                     float* __restrict dx, float* __restrict dy, float* __restrict dz, float* __restrict tf,
