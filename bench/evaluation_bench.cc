@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/bare_embree_scene.h"
 #include "core/camera.h"
 #include "core/mesh.h"
 #include "core/mesh_io.h"
@@ -165,31 +166,7 @@ CapturedRays CaptureRays(const nook::Plan& plan, const nook::RayCaster& caster,
 // full 16-wide packets, TBB tasks of 4096 rays, in Embree's default or coherent traversal.
 class BareLoop {
  public:
-  BareLoop(const nook::Mesh& mesh, const CapturedRays& rays) : rays_(rays), occluded_(rays.size()) {
-    device_ = rtcNewDevice(nullptr);
-    scene_ = rtcNewScene(device_);
-    RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                                  RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                                  mesh.positions.size()));
-    for (size_t i = 0; i < mesh.positions.size(); ++i) std::copy_n(mesh.positions[i].data(), 3, vertices + 3 * i);
-    auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0,
-                                                                    RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-                                                                    mesh.triangles.size()));
-    for (size_t t = 0; t < mesh.triangles.size(); ++t) {
-      for (int k = 0; k < 3; ++k) indices[3 * t + k] = static_cast<unsigned>(mesh.triangles[t][k]);
-    }
-    rtcCommitGeometry(geometry);
-    rtcAttachGeometry(scene_, geometry);
-    rtcReleaseGeometry(geometry);
-    rtcCommitScene(scene_);
-  }
-  BareLoop(const BareLoop&) = delete;
-  BareLoop& operator=(const BareLoop&) = delete;
-  ~BareLoop() {
-    rtcReleaseScene(scene_);
-    rtcReleaseDevice(device_);
-  }
+  BareLoop(const nook::Mesh& mesh, const CapturedRays& rays) : scene_(mesh), rays_(rays), occluded_(rays.size()) {}
 
   // Traces every ray once; returns how many are occluded.
   size_t Run(bool coherent) {
@@ -218,7 +195,7 @@ class BareLoop {
         const int active = static_cast<int>(std::min<size_t>(16, end - begin));
         for (int k = 0; k < 7; ++k) std::copy_n(rays_.arrays[k].data() + begin, active, targets[k]);
         for (int i = 0; i < 16; ++i) valid[i] = i < active ? -1 : 0;
-        rtcOccluded16(valid, scene_, &context, &packet);
+        rtcOccluded16(valid, scene_.scene, &context, &packet);
         for (int i = 0; i < active; ++i) occluded_[begin + i] = packet.tfar[i] < 0;
       }
       _mm_setcsr(csr);
@@ -229,10 +206,9 @@ class BareLoop {
   }
 
  private:
+  const nook::bench::BareScene scene_;
   const CapturedRays& rays_;
   std::vector<uint8_t> occluded_;
-  RTCDevice device_ = nullptr;
-  RTCScene scene_ = nullptr;
 };
 
 // Evaluates `plan` once in full (views and metrics), then the ratio on the views of `ratio_plan`
@@ -275,25 +251,19 @@ void RunScene(const char* name, const nook::Plan& plan, const nook::Plan& ratio_
     for (const bool coherent : {false, true}) bare_modes[coherent].Measure([&] { occluded = bare_loop.Run(coherent); });
   }
   const bool coherent_faster = bare_modes[1].cpu_s < bare_modes[0].cpu_s;
-  struct {
-    Timing timing;
-    const char* mode;
-    size_t occluded;
-    double cpu_s[2];
-  } bare{bare_modes[coherent_faster], coherent_faster ? "coherent" : "default", occluded,
-         {bare_modes[0].cpu_s, bare_modes[1].cpu_s}};
+  const Timing& bare = bare_modes[coherent_faster];
   std::printf("%s, %d views: evaluation %lld rays in %.3f s wall / %.3f s CPU: %.2f Mrays/s\n", name,
               ratio_plan.NumViewpoints(), static_cast<long long>(eval_rays), eval.wall_s, eval.cpu_s,
               eval_rays / eval.wall_s / 1e6);
   std::printf("%s, %d views: bare rtcOccluded16 loop (%s traversal) over the same %zu rays (%zu occluded): "
               "%.3f s wall / %.3f s CPU: %.2f Mrays/s\n",
-              name, ratio_plan.NumViewpoints(), bare.mode, rays.size(), bare.occluded, bare.timing.wall_s,
-              bare.timing.cpu_s, rays.size() / bare.timing.wall_s / 1e6);
+              name, ratio_plan.NumViewpoints(), coherent_faster ? "coherent" : "default", rays.size(), occluded,
+              bare.wall_s, bare.cpu_s, rays.size() / bare.wall_s / 1e6);
   std::printf("%s: bare CPU time with Embree's default traversal %.3f s, coherent %.3f s; the evaluation's "
               "packets that suit the coherent traversal measured faster in %s mode\n",
-              name, bare.cpu_s[0], bare.cpu_s[1], caster.OcclusionUsesCoherent() ? "coherent" : "default");
+              name, bare_modes[0].cpu_s, bare_modes[1].cpu_s, caster.OcclusionUsesCoherent() ? "coherent" : "default");
   std::printf("%s: ratio evaluation / bare: %.3f by wall time, %.3f by CPU time (goal >= 0.7)\n", name,
-              bare.timing.wall_s / eval.wall_s, bare.timing.cpu_s / eval.cpu_s);
+              bare.wall_s / eval.wall_s, bare.cpu_s / eval.cpu_s);
 }
 
 }  // namespace

@@ -59,7 +59,7 @@ class CoherenceTuner {
           coherent_(tuner.coherent_.load(std::memory_order_relaxed) != 0),
           timing_(policy_ == CoherentTraversal::kAuto &&
                   tuner.packets_.load(std::memory_order_relaxed) >= tuner.round_start_.load(std::memory_order_relaxed)),
-          parity_(tuner.calls_.fetch_add(timing_ ? 1 : 0, std::memory_order_relaxed) & 1) {}
+          parity_(timing_ ? static_cast<int>(tuner.calls_.fetch_add(1, std::memory_order_relaxed) & 1) : 0) {}
     Call(const Call&) = delete;
     Call& operator=(const Call&) = delete;
     ~Call() { tuner_.Finish(*this); }

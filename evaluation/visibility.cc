@@ -1,6 +1,5 @@
 #include "evaluation/visibility.h"
 
-#include <sys/mman.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_invoke.h>
@@ -12,6 +11,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "evaluation/observation_storage.h"
 #include "evaluation/visibility_kernels.h"
 
 namespace nook::evaluation {
@@ -21,6 +21,7 @@ using visibility_kernels::CentroidTests;
 using visibility_kernels::EmitAllSamples;
 using visibility_kernels::FloatSampleTable;
 using visibility_kernels::kSphereOutside;
+using visibility_kernels::OutsideIncidenceDisc;
 using visibility_kernels::PinholeView;
 using visibility_kernels::RayEndFloat;
 using visibility_kernels::SampleTable;
@@ -84,23 +85,6 @@ struct BlockResult {
   int64_t samples_tested = 0;
 };
 
-// Asks the kernel for 2 MiB pages over the 2 MiB-aligned part of [data, data + bytes). The
-// observation log is written once, front to back, in the serial merge of each view; with 4 KiB
-// pages its first-touch page faults cost up to a fifth of the per-view loop here (virtualised
-// machine, 1M-triangle benchmark). Only a hint (transparent huge pages in "madvise" mode), it
-// changes no result; ignored where there is no madvise.
-void AdviseHugePages(const void* data, size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  constexpr uintptr_t kHugePage = uintptr_t{2} << 20;
-  const uintptr_t begin = (reinterpret_cast<uintptr_t>(data) + kHugePage - 1) & ~(kHugePage - 1);
-  const uintptr_t end = (reinterpret_cast<uintptr_t>(data) + bytes) & ~(kHugePage - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
-#else
-  (void)data;
-  (void)bytes;
-#endif
-}
-
 }  // namespace
 
 struct VisibilityEvaluator::Impl {
@@ -110,12 +94,15 @@ struct VisibilityEvaluator::Impl {
   VisibilityOptions options;
   double cos_max_incidence = 0.0, cos2_max_incidence = 0.0, min_range2 = 0.0, max_range2 = 0.0;
   double inv_cos2_max_incidence = 0.0;  // 1 / cos^2, +inf at 90 deg
+  double tan_max_incidence = 0.0;       // +inf at 90 deg
   // Intrinsics cached: Camera::FxPx() divides on every call, and this is the innermost loop.
   double fx = 0, fy = 0, cx = 0, cy = 0, fxfy = 0;
   bool distorted = false;
   // Undistorted normalised image bounds (x/z, y/z), slightly enlarged: a sample outside can not
   // project into the image, and Brown polynomials are not evaluated far outside their domain.
   double mx_lo = 0, mx_hi = 0, my_lo = 0, my_hi = 0;
+  // The frustum's side planes in the camera frame (x <= mx_hi z, ...), as unit normals.
+  std::array<Eigen::Vector3d, 4> planes;
   // Clusters per TBB task: options.clusters_per_task, fewer on small meshes so that a view still
   // splits into enough tasks to balance the cores (the results do not depend on it: blocks are
   // concatenated in cluster order).
@@ -187,6 +174,7 @@ struct VisibilityEvaluator::Impl {
     cos_max_incidence = std::cos(DegToRad(options.max_incidence_deg));
     cos2_max_incidence = cos_max_incidence * cos_max_incidence;
     inv_cos2_max_incidence = cos2_max_incidence > 0 ? 1 / cos2_max_incidence : std::numeric_limits<double>::infinity();
+    tan_max_incidence = std::sqrt(inv_cos2_max_incidence - 1);
     min_range2 = options.min_range_m * options.min_range_m;
     max_range2 = options.max_range_m * options.max_range_m;
     fx = camera.FxPx();
@@ -215,6 +203,18 @@ struct VisibilityEvaluator::Impl {
     mx_hi += mx_margin;
     my_lo -= my_margin;
     my_hi += my_margin;
+    planes = {Eigen::Vector3d(1, 0, -mx_hi).normalized(), Eigen::Vector3d(-1, 0, mx_lo).normalized(),
+              Eigen::Vector3d(0, 1, -my_hi).normalized(), Eigen::Vector3d(0, -1, my_lo).normalized()};
+  }
+
+  // True when a sphere (centre in the camera frame, radius r) lies behind the camera, beyond the
+  // range or beyond a side plane of the frustum: nothing in it can be seen.
+  bool SphereOutsideView(const Eigen::Vector3d& sphere, double r) const {
+    if (sphere.z() < -r || sphere.norm() - r > options.max_range_m) return true;
+    for (const Eigen::Vector3d& plane : planes) {
+      if (plane.dot(sphere) > r) return true;
+    }
+    return false;
   }
 
   // |det| of d(pixel)/d(surface) at normalised point m, depth z, for camera-frame tangents.
@@ -258,13 +258,13 @@ struct VisibilityEvaluator::Impl {
   // otherwise sets the number of samples in the image and in range, and the centroid's cosine of
   // incidence.
   bool ExactTriangle(const TriangleFrame& f, const Eigen::Matrix3d& camera_from_world, const Eigen::Vector3d& center_m,
-                     const Eigen::Vector3d planes[4], Scratch& s, int* in_view_out, float* cos_incidence) const {
+                     Scratch& s, int* in_view_out, float* cos_incidence) const {
     if (f.area_m2 <= 0 || f.normal.dot(center_m - f.a_m) <= 0) return false;  // back-facing
     const int k = f.samples_per_side, samples = k * k;
     // A triangle of several samples whose corners all lie beyond one side of the frustum (or
     // behind the camera) has no sample in the image: skip its samples. Every sample is a
     // convex combination of the corners; the 1e-9 relative slack keeps rounding out of it.
-    if (samples > 1 && OutsideFrustum(f, camera_from_world, center_m, planes)) return false;
+    if (samples > 1 && OutsideFrustum(f, camera_from_world, center_m, planes.data())) return false;
     const Eigen::Vector3d mesh_origin_m = caster.mesh().origin_m;
     const float ray_end = RayEndFloat();
     const Eigen::Vector3d tc1 = camera_from_world * f.tangent1, tc2 = camera_from_world * f.tangent2;
@@ -308,11 +308,6 @@ struct VisibilityEvaluator::Impl {
     return true;
   }
 
-  // The same for an undistorted camera, in float relative to the camera centre (`r` is the
-  // compact record of the triangle). A planar triangle has one n . (C - X) for all its samples, so
-  // facing and the incidence limit become per-triangle numbers (the incidence test a bound on the
-  // squared distance), and the GSD Jacobian's determinant is the closed form
-  // fx fy (n . (C - X)) / z^3 (the area of a surface element projected through a pinhole).
   // cos angle(normal, C - centroid) of `r`, corner 0 at (ax, ay, az) from C, n_dot = n . (C - X).
   static float CentroidCosIncidence(const TriangleRecord& r, float ax, float ay, float az, float n_dot) {
     constexpr float kThird = 1.0f / 3.0f;
@@ -321,37 +316,11 @@ struct VisibilityEvaluator::Impl {
     return n_dot / std::sqrt(gx * gx + gy * gy + gz * gz);
   }
 
-  // True when no point of triangle `r` lies within the incidence limit: those points form a disc
-  // on its plane around the foot F of the perpendicular from C, of radius n_dot tan(max
-  // incidence), and the disc lies beyond the line of one of the triangle's edges. Corner 0 at
-  // (ax, ay, az) from C, n_dot = n . (C - X) > 0. Only rejects for sure: the margin (1e-4 of the
-  // distance) is far above float rounding, and a disc beyond no single edge line is kept even
-  // where it misses the triangle near a corner.
-  bool OutsideIncidenceDisc(const TriangleRecord& r, float ax, float ay, float az, float n_dot) const {
-    const float radius = ToFloatBound(n_dot * std::sqrt(inv_cos2_max_incidence - 1));  // +inf at 90 deg
-    const float margin = 1e-4f * (std::abs(ax) + std::abs(ay) + std::abs(az) + radius);
-    const float foot[3] = {-n_dot * r.normal[0], -n_dot * r.normal[1], -n_dot * r.normal[2]};  // F - C
-    const float corners[3][3] = {{ax, ay, az},
-                                 {ax + r.edge1[0], ay + r.edge1[1], az + r.edge1[2]},
-                                 {ax + r.edge2[0], ay + r.edge2[1], az + r.edge2[2]}};
-    for (int e = 0; e < 3; ++e) {
-      const float* p = corners[e];
-      const float* q = corners[(e + 1) % 3];
-      const float* opposite = corners[(e + 2) % 3];
-      const float edge[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-      // In-plane normal of the edge, (q - p) x n, turned away from the opposite corner.
-      float m[3] = {edge[1] * r.normal[2] - edge[2] * r.normal[1], edge[2] * r.normal[0] - edge[0] * r.normal[2],
-                    edge[0] * r.normal[1] - edge[1] * r.normal[0]};
-      if (m[0] * (opposite[0] - p[0]) + m[1] * (opposite[1] - p[1]) + m[2] * (opposite[2] - p[2]) > 0) {
-        for (float& c : m) c = -c;
-      }
-      const float side = m[0] * (foot[0] - p[0]) + m[1] * (foot[1] - p[1]) + m[2] * (foot[2] - p[2]);
-      const float reach = radius + margin;
-      if (side > 0 && side * side > reach * reach * (m[0] * m[0] + m[1] * m[1] + m[2] * m[2])) return true;
-    }
-    return false;
-  }
-
+  // The same for an undistorted camera, in float relative to the camera centre (`r` is the
+  // compact record of the triangle). A planar triangle has one n . (C - X) for all its samples, so
+  // facing and the incidence limit become per-triangle numbers (the incidence test a bound on the
+  // squared distance), and the GSD Jacobian's determinant is the closed form
+  // fx fy (n . (C - X)) / z^3 (the area of a surface element projected through a pinhole).
   bool PinholeTriangle(const TriangleRecord& r, const PinholeView& view, Scratch& s, int* in_view_out,
                        float* cos_incidence) const {
     // Corner 0 relative to the camera centre, world axes.
@@ -438,7 +407,7 @@ struct VisibilityEvaluator::Impl {
       // A triangle seen at a grazing angle, whole in the image (a side wall next to the one the
       // camera faces): every sample counts as in view and none passes the incidence limit, so
       // there are no rays and nothing to project.
-      if (OutsideIncidenceDisc(r, ax, ay, az, n_dot) && all_corners_inside(d2_max)) {
+      if (OutsideIncidenceDisc(r, ax, ay, az, n_dot, tan_max_incidence) && all_corners_inside(d2_max)) {
         *in_view_out = samples;
         return true;
       }
@@ -525,14 +494,10 @@ struct VisibilityEvaluator::Impl {
                               static_cast<float>(camera.height_px),
                               static_cast<float>(fxfy),
                               ToFloatBound(options.max_range_m) * (1 + 1e-6f)};
-    const float* bound_radius = arrays.bound_radius.data() + begin;
-    if (model.clusters.max_samples_per_side[c] > 1) {
-      TestCentroids<true>(view, tests, count, gx_in, gy_in, gz_in, nx, ny, nz, bound_radius, state, n_dots, distances,
-                          magnifications, gsds);
-    } else {
-      TestCentroids<false>(view, tests, count, gx_in, gy_in, gz_in, nx, ny, nz, bound_radius, state, n_dots, distances,
-                           magnifications, gsds);
-    }
+    // (The sphere test only matters for triangles of several samples.)
+    const auto test_centroids = model.clusters.max_samples_per_side[c] > 1 ? &TestCentroids<true> : &TestCentroids<false>;
+    test_centroids(view, tests, count, gx_in, gy_in, gz_in, nx, ny, nz, arrays.bound_radius.data() + begin, state, n_dots,
+                   distances, magnifications, gsds);
     SqrtInPlace(distances, count);
     SqrtInPlace(gsds, count);
     const float cxw = view.center[0], cyw = view.center[1], czw = view.center[2];
@@ -612,16 +577,10 @@ struct VisibilityEvaluator::Impl {
     const TriangleClusters& clusters = model.clusters;
     const int first = block * clusters_per_task;
     const int last = std::min(clusters.NumClusters(), first + clusters_per_task);
-    // Frustum side planes in the camera frame (x <= mx_hi z, ...), as unit normals.
-    const Eigen::Vector3d planes[4] = {Eigen::Vector3d(1, 0, -mx_hi).normalized(), Eigen::Vector3d(-1, 0, mx_lo).normalized(),
-                                       Eigen::Vector3d(0, 1, -my_hi).normalized(), Eigen::Vector3d(0, -1, my_lo).normalized()};
     for (int c = first; c < last; ++c) {
       const Eigen::Vector3d sphere = camera_from_world * (clusters.center_m[c] - center_m);
       const double r = clusters.radius_m[c];
-      if (sphere.z() < -r || sphere.norm() - r > options.max_range_m) continue;
-      bool outside = false;
-      for (const Eigen::Vector3d& plane : planes) outside = outside || plane.dot(sphere) > r;
-      if (outside) continue;
+      if (SphereOutsideView(sphere, r)) continue;
       // Normal cone: every triangle faces away when the axis is more than 90 deg + the cone's
       // half angle + the sphere's angular radius away from the direction to the camera.
       // With h the half angle and b = asin(r / distance): slack = h + b < 90 deg when
@@ -644,7 +603,7 @@ struct VisibilityEvaluator::Impl {
         const int ray_begin = s.num_rays;
         int in_view = 0;
         float cos_incidence = 0;
-        if (!ExactTriangle(f, camera_from_world, center_m, planes, s, &in_view, &cos_incidence)) continue;
+        if (!ExactTriangle(f, camera_from_world, center_m, s, &in_view, &cos_incidence)) continue;
         const int k = f.samples_per_side;
         result.samples_tested += k * k;
         const int needed = needed_samples[k];
@@ -717,15 +676,11 @@ void VisibilityEvaluator::EvaluateViews(std::span<const CameraPose> poses, uint3
   Impl& impl = *impl_;
   if (poses.empty()) return;
   const int num_blocks = (impl.model.clusters.NumClusters() + impl.clusters_per_task - 1) / impl.clusters_per_task;
-  const Eigen::Vector3d planes[4] = {
-      Eigen::Vector3d(1, 0, -impl.mx_hi).normalized(), Eigen::Vector3d(-1, 0, impl.mx_lo).normalized(),
-      Eigen::Vector3d(0, 1, -impl.my_hi).normalized(), Eigen::Vector3d(0, -1, impl.my_lo).normalized()};
   if (log->oblique_views.size() != impl.model.frames.size()) log->oblique_views.assign(impl.model.frames.size(), 0);
   impl.oblique_views = log->oblique_views.data();
 
-  // The views of a group and the blocks they need. Blocks whose sphere lies outside the frustum or
-  // the range hold no visible cluster: the same tests as for a cluster (RunBlock), serially over
-  // the blocks, so that only live blocks become work.
+  // The views of a group and the blocks they need. Blocks whose sphere lies outside the view hold
+  // no visible cluster: tested serially, so that only live blocks become work.
   auto prepare = [&](Impl::ViewGroup& group, int first, int count) {
     group.views.resize(count);
     group.blocks.resize(static_cast<size_t>(count) * num_blocks);
@@ -744,15 +699,11 @@ void VisibilityEvaluator::EvaluateViews(std::span<const CameraPose> poses, uint3
         for (int j = 0; j < 3; ++j) view.r[i][j] = static_cast<float>(constants.camera_from_world(i, j));
       }
       for (int p = 0; p < 4; ++p) {
-        for (int j = 0; j < 3; ++j) view.planes[p][j] = static_cast<float>(planes[p][j]);
+        for (int j = 0; j < 3; ++j) view.planes[p][j] = static_cast<float>(impl.planes[p][j]);
       }
       for (int block = 0; block < num_blocks; ++block) {
         const Eigen::Vector3d sphere = constants.camera_from_world * (impl.block_center_m[block] - constants.center_m);
-        const double r = impl.block_radius_m[block];
-        if (sphere.z() < -r || sphere.norm() - r > impl.options.max_range_m) continue;
-        bool outside = false;
-        for (const Eigen::Vector3d& plane : planes) outside = outside || plane.dot(sphere) > r;
-        if (outside) continue;
+        if (impl.SphereOutsideView(sphere, impl.block_radius_m[block])) continue;
         group.block_live[static_cast<size_t>(v) * num_blocks + block] = 1;
         any_live[block] = 1;
       }
@@ -762,83 +713,66 @@ void VisibilityEvaluator::EvaluateViews(std::span<const CameraPose> poses, uint3
       if (any_live[block]) group.live_blocks.push_back(block);
     }
   };
+  // Calls `visit(result)` for the group's live (view, block) slots, view by view in block order.
+  auto for_each_result = [&](const Impl::ViewGroup& group, auto&& visit) {
+    for (size_t v = 0; v < group.views.size(); ++v) {
+      for (const int block : group.live_blocks) {
+        const size_t slot = v * num_blocks + block;
+        if (group.block_live[slot]) visit(group.blocks[slot]);
+      }
+    }
+  };
   // One task per block for all the group's views: a triangle belongs to one block, so no two
   // tasks count into the same oblique-view counter.
   auto run = [&](Impl::ViewGroup& group) {
-    const int count = static_cast<int>(group.views.size());
     tbb::parallel_for(0, static_cast<int>(group.live_blocks.size()), [&](int live) {
       const int block = group.live_blocks[live];
-      for (int v = 0; v < count; ++v) {
-        const size_t slot = static_cast<size_t>(v) * num_blocks + block;
+      for (size_t v = 0; v < group.views.size(); ++v) {
+        const size_t slot = v * num_blocks + block;
         if (group.block_live[slot]) impl.RunBlock(block, group.views[v], group.blocks[slot]);
       }
     });
   };
   // Concatenating view by view in block order keeps the log independent of the thread count and
-  // of the grouping. The log is reserved for all the views at the rate of those merged so far:
-  // growing a log of millions of observations by doubling copies it and faults fresh pages each
-  // time.
+  // of the grouping.
   const size_t log_size_before = log->observations.size();
+  const int num_views = static_cast<int>(poses.size());
   int views_merged = 0;
-  auto merge = [&](const Impl::ViewGroup& group, bool first_group) {
-    const int count = static_cast<int>(group.views.size());
+  auto merge = [&](const Impl::ViewGroup& group) {
     size_t added = 0;
-    for (int v = 0; v < count; ++v) {
-      for (const int block : group.live_blocks) {
-        const size_t slot = static_cast<size_t>(v) * num_blocks + block;
-        if (group.block_live[slot]) added += group.blocks[slot].observations.size();
-      }
-    }
+    for_each_result(group, [&](const BlockResult& result) { added += result.observations.size(); });
+    const int count = static_cast<int>(group.views.size());
     std::vector<Observation>& observations = log->observations;
+    ReserveForViews(observations, log_size_before, added, views_merged + count, num_views, views_merged == 0);
+    AdviseHugePagesOnce(observations, &impl.advised_log);
+    for_each_result(group, [&](const BlockResult& result) {
+      observations.insert(observations.end(), result.observations.begin(), result.observations.end());
+      log->rays += result.rays;
+      log->samples_tested += result.samples_tested;
+    });
     views_merged += count;
-    const size_t needed = observations.size() + added;
-    if ((first_group && poses.size() > static_cast<size_t>(count)) || needed > observations.capacity()) {
-      // For all views at the rate so far, generously the first time (the first views may see
-      // less than the rest; reserved pages that are never written cost address space, not
-      // memory), +10 % later, when the rate is known better. Doubling would hold twice the log
-      // during the copy.
-      const double rate = static_cast<double>(needed - log_size_before) / views_merged;
-      const double margin = first_group ? 2.0 : 1.1;
-      observations.reserve(std::max(needed, log_size_before + static_cast<size_t>(margin * rate * poses.size()) + 1024));
-    }
-    constexpr size_t kHintBytes = size_t{8} << 20;  // worth a hint from a few huge pages on
-    if (observations.data() != impl.advised_log && observations.capacity() * sizeof(Observation) >= kHintBytes) {
-      AdviseHugePages(observations.data(), observations.capacity() * sizeof(Observation));
-      impl.advised_log = observations.data();
-    }
-    for (int v = 0; v < count; ++v) {
-      for (const int block : group.live_blocks) {
-        const size_t slot = static_cast<size_t>(v) * num_blocks + block;
-        if (!group.block_live[slot]) continue;
-        const BlockResult& result = group.blocks[slot];
-        observations.insert(observations.end(), result.observations.begin(), result.observations.end());
-        log->rays += result.rays;
-        log->samples_tested += result.samples_tested;
-      }
-      ++log->views;
-    }
+    log->views += count;
   };
 
   // Group g runs while group g - 1 merges (the merge touches the log only, the blocks their own
   // results and oblique counters).
-  const int num_views = static_cast<int>(poses.size());
-  int pending = -1;  // the group waiting to merge, and its views
-  int pending_count = 0;
+  const Impl::ViewGroup* pending = nullptr;  // the group waiting to merge
+  auto report = [&] {
+    if (on_views_done) on_views_done(static_cast<int>(pending->views.size()));
+  };
   for (int first = 0, g = 0; first < num_views; first += kViewsPerGroup, ++g) {
-    const int count = std::min(kViewsPerGroup, num_views - first);
     Impl::ViewGroup& group = impl.groups[g & 1];
-    prepare(group, first, count);
-    if (pending < 0) {
+    prepare(group, first, std::min(kViewsPerGroup, num_views - first));
+    if (pending == nullptr) {
       run(group);
     } else {
-      tbb::parallel_invoke([&] { merge(impl.groups[pending & 1], pending == 0); }, [&] { run(group); });
-      if (on_views_done) on_views_done(pending_count);
+      tbb::parallel_invoke([&] { merge(*pending); }, [&] { run(group); });
+      report();
     }
-    pending = g;
-    pending_count = count;
+    pending = &group;
   }
-  merge(impl.groups[pending & 1], pending == 0);
-  if (on_views_done) on_views_done(pending_count);
+  merge(*pending);
+  report();
 }
 
 }  // namespace nook::evaluation

@@ -132,6 +132,31 @@ NOOK_AVX2_CLONES void EmitAllSamples(int samples, const float* __restrict b1s, c
   }
 }
 
+bool OutsideIncidenceDisc(const TriangleRecord& r, float ax, float ay, float az, float n_dot, double tan_max_incidence) {
+  const float radius = ToFloatBound(n_dot * tan_max_incidence);  // +inf at 90 deg
+  const float margin = 1e-4f * (std::abs(ax) + std::abs(ay) + std::abs(az) + radius);
+  const float foot[3] = {-n_dot * r.normal[0], -n_dot * r.normal[1], -n_dot * r.normal[2]};  // F - C
+  const float corners[3][3] = {{ax, ay, az},
+                               {ax + r.edge1[0], ay + r.edge1[1], az + r.edge1[2]},
+                               {ax + r.edge2[0], ay + r.edge2[1], az + r.edge2[2]}};
+  for (int e = 0; e < 3; ++e) {
+    const float* p = corners[e];
+    const float* q = corners[(e + 1) % 3];
+    const float* opposite = corners[(e + 2) % 3];
+    const float edge[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+    // In-plane normal of the edge, (q - p) x n, turned away from the opposite corner.
+    float m[3] = {edge[1] * r.normal[2] - edge[2] * r.normal[1], edge[2] * r.normal[0] - edge[0] * r.normal[2],
+                  edge[0] * r.normal[1] - edge[1] * r.normal[0]};
+    if (m[0] * (opposite[0] - p[0]) + m[1] * (opposite[1] - p[1]) + m[2] * (opposite[2] - p[2]) > 0) {
+      for (float& c : m) c = -c;
+    }
+    const float side = m[0] * (foot[0] - p[0]) + m[1] * (foot[1] - p[1]) + m[2] * (foot[2] - p[2]);
+    const float reach = radius + margin;
+    if (side > 0 && side * side > reach * reach * (m[0] * m[0] + m[1] * m[1] + m[2] * m[2])) return true;
+  }
+  return false;
+}
+
 // Square roots of v[0, n) in place, four at a time where SSE2 is available (sqrtps and sqrtss are
 // both correctly rounded, so every path gives the same bits; std::sqrt alone does not vectorise
 // while it may set errno).

@@ -74,6 +74,14 @@ void EmitAllSamples(int samples, const float* __restrict b1s, const float* __res
                     float* __restrict dx, float* __restrict dy, float* __restrict dz, float* __restrict tf,
                     float* __restrict magnification);
 
+// True when no point of triangle `r` lies within the incidence limit: those points form a disc on
+// its plane around the foot F of the perpendicular from the camera centre C, of radius
+// n_dot tan(max incidence), and the disc lies beyond the line of one of the triangle's edges.
+// Corner 0 at (ax, ay, az) from C, n_dot = n . (C - X) > 0. Only rejects for sure: the margin (1e-4
+// of the distance) is far above float rounding, and a disc beyond no single edge line is kept even
+// where it misses the triangle near a corner.
+bool OutsideIncidenceDisc(const TriangleRecord& r, float ax, float ay, float az, float n_dot, double tan_max_incidence);
+
 // Square roots of v[0, n) in place, four at a time where SSE2 is available (sqrtps and sqrtss are
 // both correctly rounded, so every path gives the same bits; std::sqrt alone does not vectorise
 // while it may set errno).
