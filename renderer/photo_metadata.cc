@@ -77,18 +77,22 @@ void WritePhotoMetadata(const std::filesystem::path& jpeg, const PhotoMetadata& 
     xmp["Xmp.drone-dji.CalibratedOpticalCenterY"] = Signed(camera.cy_px, 4).substr(1);
     if (metadata.position) {
       const GeodeticPoint& p = *metadata.position;
-      const double altitude = metadata.altitude_amsl_m.value_or(p.ellipsoidal_height_m);
       exif["Exif.GPSInfo.GPSVersionID"] = "2 3 0 0";
       exif["Exif.GPSInfo.GPSLatitudeRef"] = p.latitude_deg >= 0 ? "N" : "S";
       exif["Exif.GPSInfo.GPSLatitude"] = DegreesMinutesSeconds(p.latitude_deg);
       exif["Exif.GPSInfo.GPSLongitudeRef"] = p.longitude_deg >= 0 ? "E" : "W";
       exif["Exif.GPSInfo.GPSLongitude"] = DegreesMinutesSeconds(p.longitude_deg);
-      exif["Exif.GPSInfo.GPSAltitudeRef"] = static_cast<uint8_t>(altitude < 0 ? 1 : 0);
-      exif["Exif.GPSInfo.GPSAltitude"] = Rational(altitude, 1000);
       exif["Exif.GPSInfo.GPSMapDatum"] = "WGS-84";
       xmp["Xmp.drone-dji.GpsLatitude"] = Signed(p.latitude_deg, 9);
       xmp["Xmp.drone-dji.GpsLongitude"] = Signed(p.longitude_deg, 9);
-      xmp["Xmp.drone-dji.AbsoluteAltitude"] = Signed(altitude, 3);
+      // Heights above sea level only where the CRS has a vertical datum (core/georeference.h):
+      // a made-up altitude would mislead SfM's GPS priors by tens of metres.
+      if (metadata.altitude_amsl_m) {
+        const double altitude = *metadata.altitude_amsl_m;
+        exif["Exif.GPSInfo.GPSAltitudeRef"] = static_cast<uint8_t>(altitude < 0 ? 1 : 0);
+        exif["Exif.GPSInfo.GPSAltitude"] = Rational(altitude, 1000);
+        xmp["Xmp.drone-dji.AbsoluteAltitude"] = Signed(altitude, 3);
+      }
     }
     image->writeMetadata();
   } catch (const Exiv2::AnyError& error) {

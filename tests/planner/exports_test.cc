@@ -140,19 +140,18 @@ TEST_F(ExportsTest, FilesParseWithTheRightCounts) {
   EXPECT_EQ(static_cast<int>(litchi.size()) - 1, airborne);
   for (size_t i = 1; i < litchi.size(); ++i) EXPECT_EQ(Split(litchi[i], ',').size(), 46u);
 
-  // waypoints.csv: WGS84 back to the local frame within 1 cm.
+  // waypoints.csv: WGS84 back to the local frame within 1 cm. EPSG:32632 is 2D: no ellipsoidal height
+  // (empty column), the horizontal position at the waypoint's z.
   const Georeference georeference(mission.proxy.crs, mission.proxy.offset_m);
   const std::vector<std::string> csv = Lines(out / "waypoints.csv");
   ASSERT_EQ(csv.size(), plan.path.size() + 1);
   double worst = 0;
   for (size_t i = 1; i < csv.size(); ++i) {
     const std::vector<std::string> f = Split(csv[i], ',');
-    GeodeticPoint g;
-    g.latitude_deg = std::stod(f[5]);
-    g.longitude_deg = std::stod(f[6]);
-    g.ellipsoidal_height_m = std::stod(f[7]);
-    const Eigen::Vector3d back = georeference.FromWgs84(g);
-    worst = std::max(worst, (back - plan.path[i - 1].position_m).norm());
+    EXPECT_EQ(f[7], "");
+    const Eigen::Vector3d& p = plan.path[i - 1].position_m;
+    const Eigen::Vector2d back = georeference.HorizontalFromWgs84(std::stod(f[5]), std::stod(f[6]), p.z());
+    worst = std::max(worst, (back - p.head<2>()).norm());
   }
   std::cout << "WGS84 round trip: worst " << 1000 * worst << " mm over " << csv.size() - 1 << " waypoints\n";
   EXPECT_LE(worst, 0.01);
@@ -192,6 +191,20 @@ TEST_F(ExportsTest, WithoutCrsOnlyTheLocalCsvAndAClearError) {
 TEST_F(ExportsTest, HeightReferences) {
   Mission mission;
   const Plan plan = Build({{"takeoff_m", {-10, 0, 0}}}, true, &mission);
+  // EPSG:32632 is 2D: its Z is no absolute height, so egm96 and ellipsoid are refused, naming the field.
+  for (const HeightReference reference : {HeightReference::kEllipsoid, HeightReference::kEgm96}) {
+    planner::ExportOptions options;
+    options.height_reference = reference;
+    try {
+      planner::WriteFlightExports(plan, mission, dir_ / "refused", options);
+      ADD_FAILURE() << "absolute heights from a 2D CRS were not refused";
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find("flight.height_reference = \""), std::string::npos) << error.what();
+      EXPECT_NE(std::string(error.what()).find("\"EPSG:32632+5773\""), std::string::npos) << error.what();
+    }
+  }
+  // Declaring Z as EGM96 height (the model's heights are above mean sea level) gives both.
+  mission.proxy.crs = "EPSG:32632+5773";
   for (const auto& [reference, name] : {std::pair{HeightReference::kEllipsoid, "ellipsoid"},
                                         std::pair{HeightReference::kEgm96, "egm96"},
                                         std::pair{HeightReference::kRelativeToTakeoff, "relative"}}) {
@@ -207,7 +220,9 @@ TEST_F(ExportsTest, HeightReferences) {
     } else if (reference == HeightReference::kRelativeToTakeoff) {
       EXPECT_NEAR(height, plan.path[1].position_m.z(), 1e-3);
     } else {
-      EXPECT_GT(std::abs(height - ellipsoidal), 1.0);  // the geoid is ~47 m above the ellipsoid here
+      EXPECT_NEAR(height, plan.path[1].position_m.z() + 400, 1e-3);  // Z is EGM96 height
+      EXPECT_GT(ellipsoidal - height, 44.0);  // the geoid is ~47-48 m above the ellipsoid here
+      EXPECT_LT(ellipsoidal - height, 51.0);
     }
   }
 }
