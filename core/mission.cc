@@ -7,7 +7,9 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/georeference.h"
 #include "core/json_reader.h"
+#include "core/mission_checks.h"
 #include "core/pose.h"
 
 namespace nook {
@@ -281,9 +283,20 @@ FlightSpec ReadFlight(const JsonReader& flight) {
   flight.ExpectOnlyKeys({"takeoff_m", "speed_mps", "transition_speed_mps", "acceleration_mps2",
                          "photo_stop_s", "no_fly", "min_altitude_m", "max_altitude_m", "battery_minutes",
                          "battery_reserve", "max_waypoints", "cost_alpha", "cost_beta", "cost_gamma",
-                         "gimbal_pitch_min_deg", "gimbal_pitch_max_deg", "height_reference"});
+                         "gimbal_pitch_min_deg", "gimbal_pitch_max_deg", "height_reference", "min_agl_m"});
   FlightSpec result;
-  if (flight.Has("takeoff_m")) result.takeoff_m = flight.Vector3("takeoff_m");
+  if (flight.Has("takeoff_m")) {
+    // One site [x, y, z], or a list of sites [[x, y, z], ...].
+    const nlohmann::json& value = flight.value()["takeoff_m"];
+    if (value.is_array() && !value.empty() && value.front().is_array()) {
+      result.takeoff_sites_m = flight.Vector3List("takeoff_m");
+      constexpr size_t kMaxSites = 1000;
+      if (result.takeoff_sites_m.size() > kMaxSites) flight.FailAt("takeoff_m", "lists more than 1000 take-off sites");
+    } else {
+      result.takeoff_sites_m = {flight.Vector3("takeoff_m")};
+    }
+  }
+  if (flight.Has("min_agl_m")) result.min_agl_m = flight.InRange("min_agl_m", 0, 500, false);
   if (flight.Has("speed_mps")) result.speed_mps = flight.InRange("speed_mps", 0.1, 25, false);
   if (flight.Has("transition_speed_mps")) result.transition_speed_mps = flight.InRange("transition_speed_mps", 0.1, 25, false);
   if (flight.Has("acceleration_mps2")) result.acceleration_mps2 = flight.Positive("acceleration_mps2");
@@ -381,13 +394,19 @@ EvaluationSpec ReadEvaluation(const JsonReader& evaluation) {
   EvaluationSpec result;
   if (evaluation.Has("max_incidence_deg")) result.max_incidence_deg = evaluation.InRange("max_incidence_deg", 0, 90, false);
   if (evaluation.Has("min_views")) {
+    evaluation.InRange("min_views", 1, 100, false);
     result.min_views = evaluation.Integer("min_views");
-    if (result.min_views < 1) evaluation.FailAt("min_views", "must be at least 1");
   }
   if (evaluation.Has("gsd_tolerance")) result.gsd_tolerance = evaluation.InRange("gsd_tolerance", 0, 10, false);
   if (evaluation.Has("min_parallax_deg")) result.min_parallax_deg = evaluation.InRange("min_parallax_deg", 0, 90, false);
   if (evaluation.Has("region_margin_m")) result.region_margin_m = evaluation.InRange("region_margin_m", 0, 1e4, false);
-  if (evaluation.Has("samples_per_m2")) result.samples_per_m2 = evaluation.Positive("samples_per_m2");
+  if (evaluation.Has("samples_per_m2")) {
+    // 1e4 per m2 is a sample every centimetre: finer is minutes of work for no better number.
+    result.samples_per_m2 = evaluation.Positive("samples_per_m2");
+    if (result.samples_per_m2 > 1e4) {
+      evaluation.FailAt("samples_per_m2", "= " + ShortJson(evaluation.value()["samples_per_m2"]) + ": must be in (0, 10000]");
+    }
+  }
   if (evaluation.Has("target")) result.target = ReadEvaluationTarget(evaluation.Child("target"));
   return result;
 }
@@ -412,9 +431,34 @@ Mission ParseMission(const json& document, const fs::path& file) {
     mission.objects.push_back(ReadObject(objects.Element(i), static_cast<int>(i)));
   }
   if (root.Has("flight")) mission.flight = ReadFlight(root.Child("flight"));
+  // proxy.crs must be a usable CRS and give the absolute heights flight.height_reference asks for
+  // (core/georeference.h); relative heights work with any projected CRS.
+  if (!mission.proxy.crs.empty()) {
+    const HeightReference height = mission.flight.height_reference;
+    try {
+      CheckGeoreference(mission.proxy.crs, mission.proxy.offset_m,
+                        height == HeightReference::kEgm96       ? AbsoluteHeight::kEgm96
+                        : height == HeightReference::kEllipsoid ? AbsoluteHeight::kEllipsoid
+                                                                : AbsoluteHeight::kNone);
+    } catch (const InputError& error) {
+      throw InputError(name + ": " + error.what());
+    }
+  }
   if (root.Has("evaluation")) mission.evaluation = ReadEvaluation(root.Child("evaluation"));
-  if (root.Has("run")) mission.run = document["run"];
-  if (root.Has("ortho")) mission.ortho = document["ortho"];
+  for (const char* label : {"name", "description", "version"}) {
+    if (root.Has(label)) root.String(label);  // must be a string
+  }
+  // The stages' sections are checked here too, so no command starts work on a mission whose later
+  // stage would refuse it: `run` with the function `nook run` reads it with; `ortho` must be an
+  // object here and its keys are checked by ReadOrthoOptions (ortho/ortho.h, `nook validate`).
+  if (root.Has("run")) {
+    mission.run = document["run"];
+    ReadRunSpec(mission.run, name);
+  }
+  if (root.Has("ortho")) {
+    root.Child("ortho").ExpectObject();
+    mission.ortho = document["ortho"];
+  }
   return mission;
 }
 

@@ -104,7 +104,9 @@ struct NoFlyVolume {
 enum class HeightReference { kRelativeToTakeoff, kEgm96, kEllipsoid };
 
 struct FlightSpec {
-  std::optional<Eigen::Vector3d> takeoff_m;  // default: chosen by the planner beside the model
+  // Take-off sites (`flight.takeoff_m`: one [x, y, z] or a list of them). Each strip is flown from
+  // the nearest; none given: the planner chooses one beside each cluster of strips.
+  std::vector<Eigen::Vector3d> takeoff_sites_m;
   double speed_mps = 3.0;                     // along strips
   double transition_speed_mps = 5.0;          // between strips
   double acceleration_mps2 = 1.0;
@@ -112,6 +114,12 @@ struct FlightSpec {
   std::vector<NoFlyVolume> no_fly;
   std::optional<double> min_altitude_m;       // relative to take-off
   std::optional<double> max_altitude_m;       // relative to take-off; default 120 (EU open category)
+  // Lowest height above the ground beneath the drone (core/ground_model.h); MinAglM() gives the
+  // default, 2 m: above people and parked cars. Terrain that is part of the proxy also keeps
+  // requirements.min_clearance_m like any surface.
+  std::optional<double> min_agl_m;
+  static constexpr double kDefaultMinAglM = 2.0;
+  double MinAglM() const { return min_agl_m.value_or(kDefaultMinAglM); }
   double battery_minutes = 0.0;               // 0: no split by battery
   double battery_reserve = 0.25;              // fraction kept in reserve, [0, 1)
   int max_waypoints = 0;                      // 0: no limit

@@ -53,33 +53,41 @@ struct GeoPoint {
 
 class Geo {
  public:
-  Geo(const Plan& plan, const Mission& mission, HeightReference reference)
+  // Throws nook::InputError naming proxy.crs when the CRS cannot be used, or naming
+  // flight.height_reference when the mission asks for absolute heights the CRS cannot give.
+  Geo(const Mission& mission, HeightReference reference)
       : reference_(reference), georeference_(mission.proxy.crs, mission.proxy.offset_m) {
-    takeoff_z_ = plan.path.empty() ? 0.0 : plan.path.front().position_m.z();
-    if (reference == HeightReference::kEgm96 && !georeference_.HasEgm96())
-      throw InputError("flight.height_reference egm96: PROJ has no EGM96 grid (egm96_15.gtx, Debian proj-data)");
+    georeference_.RequireHeight(reference == HeightReference::kEgm96       ? AbsoluteHeight::kEgm96
+                                : reference == HeightReference::kEllipsoid ? AbsoluteHeight::kEllipsoid
+                                                                           : AbsoluteHeight::kNone);
   }
-  GeoPoint At(const Eigen::Vector3d& p) const {
+  // `takeoff_z`: the height of the sortie's take-off point, for relative heights (each sortie
+  // is relative to its own take-off site).
+  GeoPoint At(const Eigen::Vector3d& p, double takeoff_z) const {
     GeoPoint g;
     g.wgs84 = georeference_.ToWgs84(p);
     switch (reference_) {
-      case HeightReference::kRelativeToTakeoff: g.height_m = p.z() - takeoff_z_; break;
-      case HeightReference::kEgm96: g.height_m = georeference_.Egm96Height(g.wgs84); break;
-      case HeightReference::kEllipsoid: g.height_m = g.wgs84.ellipsoidal_height_m; break;
+      case HeightReference::kRelativeToTakeoff: g.height_m = p.z() - takeoff_z; break;
+      case HeightReference::kEgm96: g.height_m = georeference_.Egm96Height(p); break;
+      case HeightReference::kEllipsoid: g.height_m = georeference_.EllipsoidalHeight(p); break;
     }
     return g;
   }
-  // Height above mean sea level for formats that want AMSL (QGC home); EGM96 when available.
-  double Amsl(const GeodeticPoint& g) const {
-    return georeference_.HasEgm96() ? georeference_.Egm96Height(g) : g.ellipsoidal_height_m;
+  // Height above mean sea level (EGM96) for formats that want one for home (QGC, WPL). Where the CRS
+  // gives no absolute heights the mission is relative and the autopilot replaces home with its own
+  // fix, so 0 stands for "unknown".
+  double Amsl(const Eigen::Vector3d& p) const {
+    return georeference_.HasHeight(AbsoluteHeight::kEgm96) ? georeference_.Egm96Height(p) : 0.0;
   }
   HeightReference reference() const { return reference_; }
 
  private:
   HeightReference reference_;
   Georeference georeference_;
-  double takeoff_z_ = 0.0;
 };
+
+// Height of a sortie's take-off point (its first waypoint).
+double TakeoffZ(const Plan& plan, const Range& r) { return plan.path[r.first].position_m.z(); }
 
 std::string ReferenceName(HeightReference r) {
   switch (r) {
@@ -104,12 +112,13 @@ std::string WaypointsCsv(const Plan& plan, const std::vector<Range>& sorties, co
       out << i << ',' << s + 1 << ',' << Num(w.position_m.x(), 4) << ',' << Num(w.position_m.y(), 4) << ','
           << Num(w.position_m.z(), 4) << ',';
       if (geo) {
-        const GeoPoint g = geo->At(w.position_m);
+        const GeoPoint g = geo->At(w.position_m, TakeoffZ(plan, sorties[s]));
         out << Num(g.wgs84.latitude_deg, 10) << ',' << Num(g.wgs84.longitude_deg, 10) << ','
-            << Num(g.wgs84.ellipsoidal_height_m, 4) << ',' << Num(g.height_m, 4) << ','
+            << (std::isfinite(g.wgs84.ellipsoidal_height_m) ? Num(g.wgs84.ellipsoidal_height_m, 4) : "") << ','
+            << Num(g.height_m, 4) << ','
             << ReferenceName(geo->reference()) << ',';
       } else {
-        out << ",,," << Num(w.position_m.z() - plan.path.front().position_m.z(), 4) << ",relative_to_takeoff,";
+        out << ",,," << Num(w.position_m.z() - TakeoffZ(plan, sorties[s]), 4) << ",relative_to_takeoff,";
       }
       out << Num(w.heading_deg, 3) << ',' << Num(w.pitch_deg, 3) << ',' << (w.photo ? 1 : 0) << ',' << w.strip
           << ',' << w.viewpoint << '\n';
@@ -123,7 +132,7 @@ std::string GeoJson(const Plan& plan, const std::vector<Range>& sorties, const G
   for (size_t s = 0; s < sorties.size(); ++s) {
     nlohmann::ordered_json coordinates = nlohmann::ordered_json::array();
     for (size_t i = sorties[s].first; i <= sorties[s].last; ++i) {
-      const GeoPoint g = geo.At(plan.path[i].position_m);
+      const GeoPoint g = geo.At(plan.path[i].position_m, TakeoffZ(plan, sorties[s]));
       coordinates.push_back({g.wgs84.longitude_deg, g.wgs84.latitude_deg, g.height_m});
     }
     features.push_back({{"type", "Feature"},
@@ -134,7 +143,7 @@ std::string GeoJson(const Plan& plan, const std::vector<Range>& sorties, const G
     for (size_t i = sorties[s].first; i <= sorties[s].last; ++i) {
       const Waypoint& w = plan.path[i];
       if (!w.photo) continue;
-      const GeoPoint g = geo.At(w.position_m);
+      const GeoPoint g = geo.At(w.position_m, TakeoffZ(plan, sorties[s]));
       features.push_back({{"type", "Feature"},
                           {"properties", {{"kind", "photo"}, {"sortie", s + 1}, {"viewpoint", w.viewpoint},
                                           {"strip", w.strip}, {"heading_deg", w.heading_deg}, {"pitch_deg", w.pitch_deg}}},
@@ -152,14 +161,14 @@ std::string Kml(const Plan& plan, const std::vector<Range>& sorties, const Geo& 
   std::ostringstream out;
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n"
          "<name>nook flight path</name>\n<Folder><name>path</name>\n";
-  auto coords = [&](const Eigen::Vector3d& p) {
-    const GeoPoint g = geo.At(p);
+  auto coords = [&](const Eigen::Vector3d& p, const Range& r) {
+    const GeoPoint g = geo.At(p, TakeoffZ(plan, r));
     return Num(g.wgs84.longitude_deg, 10) + "," + Num(g.wgs84.latitude_deg, 10) + "," + Num(g.height_m, 3);
   };
   for (size_t s = 0; s < sorties.size(); ++s) {
     out << "<Placemark><name>sortie " << s + 1 << "</name><LineString><altitudeMode>" << mode
         << "</altitudeMode><coordinates>";
-    for (size_t i = sorties[s].first; i <= sorties[s].last; ++i) out << coords(plan.path[i].position_m) << ' ';
+    for (size_t i = sorties[s].first; i <= sorties[s].last; ++i) out << coords(plan.path[i].position_m, sorties[s]) << ' ';
     out << "</coordinates></LineString></Placemark>\n";
   }
   for (size_t s = 0; s < sorties.size(); ++s) {
@@ -168,7 +177,7 @@ std::string Kml(const Plan& plan, const std::vector<Range>& sorties, const Geo& 
       if (!w.photo) continue;
       out << "<Placemark><name>" << w.viewpoint << "</name><description>heading " << Num(w.heading_deg, 1)
           << " deg, pitch " << Num(w.pitch_deg, 1) << " deg</description><Point><altitudeMode>" << mode
-          << "</altitudeMode><coordinates>" << coords(w.position_m) << "</coordinates></Point></Placemark>\n";
+          << "</altitudeMode><coordinates>" << coords(w.position_m, sorties[s]) << "</coordinates></Point></Placemark>\n";
     }
   }
   out << "</Folder>\n</Document>\n</kml>\n";
@@ -181,7 +190,7 @@ std::string WpmlPlacemarks(const Plan& plan, const Range& r, const Geo& geo, con
   int index = 0, action_group = 0;
   for (size_t i = r.first + 1; i < r.last; ++i, ++index) {
     const Waypoint& w = plan.path[i];
-    const GeoPoint g = geo.At(w.position_m);
+    const GeoPoint g = geo.At(w.position_m, TakeoffZ(plan, r));
     const bool in_strip = !w.strip.empty();
     out << "<Placemark>\n<Point><coordinates>" << Num(g.wgs84.longitude_deg, 10) << ','
         << Num(g.wgs84.latitude_deg, 10) << "</coordinates></Point>\n<wpml:index>" << index << "</wpml:index>\n"
@@ -284,7 +293,7 @@ void WriteKmz(const std::filesystem::path& path, const std::string& template_kml
 
 std::string QgcPlan(const Plan& plan, const Range& r, const Geo& geo, const Mission& mission) {
   const int frame = geo.reference() == HeightReference::kRelativeToTakeoff ? 3 : 0;
-  const GeodeticPoint home = geo.At(plan.path[r.first].position_m).wgs84;
+  const GeodeticPoint home = geo.At(plan.path[r.first].position_m, TakeoffZ(plan, r)).wgs84;
   nlohmann::ordered_json items = nlohmann::ordered_json::array();
   int id = 1;
   auto item = [&](int command, int item_frame, std::vector<nlohmann::ordered_json> params, std::optional<double> altitude) {
@@ -303,11 +312,11 @@ std::string QgcPlan(const Plan& plan, const Range& r, const Geo& geo, const Miss
     items.push_back(j);
   };
   const nlohmann::ordered_json null = nullptr;
-  const GeoPoint first = geo.At(plan.path[r.first + 1].position_m);
+  const GeoPoint first = geo.At(plan.path[r.first + 1].position_m, TakeoffZ(plan, r));
   item(22, frame, {0, 0, 0, null, first.wgs84.latitude_deg, first.wgs84.longitude_deg, first.height_m}, first.height_m);
   for (size_t i = r.first + 1; i < r.last; ++i) {
     const Waypoint& w = plan.path[i];
-    const GeoPoint g = geo.At(w.position_m);
+    const GeoPoint g = geo.At(w.position_m, TakeoffZ(plan, r));
     item(16, frame, {w.photo ? mission.flight.photo_stop_s : 0.0, 0, 0, w.heading_deg, g.wgs84.latitude_deg,
                      g.wgs84.longitude_deg, g.height_m}, g.height_m);
     if (w.photo) {
@@ -324,7 +333,7 @@ std::string QgcPlan(const Plan& plan, const Range& r, const Geo& geo, const Miss
                     {"firmwareType", 12},
                     {"hoverSpeed", mission.flight.speed_mps},
                     {"items", items},
-                    {"plannedHomePosition", {home.latitude_deg, home.longitude_deg, geo.Amsl(home)}},
+                    {"plannedHomePosition", {home.latitude_deg, home.longitude_deg, geo.Amsl(plan.path[r.first].position_m)}},
                     {"vehicleType", 2},
                     {"version", 2}};
   doc["rallyPoints"] = {{"points", nlohmann::ordered_json::array()}, {"version", 2}};
@@ -343,13 +352,13 @@ std::string Wpl(const Plan& plan, const Range& r, const Geo& geo, const Mission&
         << Num(p2, 6) << '\t' << Num(p3, 6) << '\t' << Num(p4, 6) << '\t' << Num(lat, 10) << '\t' << Num(lon, 10)
         << '\t' << Num(alt, 6) << "\t1\n";
   };
-  const GeodeticPoint home = geo.At(plan.path[r.first].position_m).wgs84;
-  row(1, 0, 16, 0, 0, 0, 0, home.latitude_deg, home.longitude_deg, geo.Amsl(home));
-  const GeoPoint first = geo.At(plan.path[r.first + 1].position_m);
+  const GeodeticPoint home = geo.At(plan.path[r.first].position_m, TakeoffZ(plan, r)).wgs84;
+  row(1, 0, 16, 0, 0, 0, 0, home.latitude_deg, home.longitude_deg, geo.Amsl(plan.path[r.first].position_m));
+  const GeoPoint first = geo.At(plan.path[r.first + 1].position_m, TakeoffZ(plan, r));
   row(0, frame, 22, 0, 0, 0, 0, first.wgs84.latitude_deg, first.wgs84.longitude_deg, first.height_m);
   for (size_t i = r.first + 1; i < r.last; ++i) {
     const Waypoint& w = plan.path[i];
-    const GeoPoint g = geo.At(w.position_m);
+    const GeoPoint g = geo.At(w.position_m, TakeoffZ(plan, r));
     row(0, frame, 16, w.photo ? mission.flight.photo_stop_s : 0.0, 0, 0, w.heading_deg, g.wgs84.latitude_deg,
         g.wgs84.longitude_deg, g.height_m);
     if (w.photo) {
@@ -368,7 +377,7 @@ std::string Litchi(const Plan& plan, const Range& r, const Geo& geo, const Missi
     const Waypoint& w = plan.path[i];
     // Litchi heights are above take-off (altitudemode 0) whatever the export reference.
     const double height = w.position_m.z() - plan.path[r.first].position_m.z();
-    const GeoPoint g = geo.At(w.position_m);
+    const GeoPoint g = geo.At(w.position_m, TakeoffZ(plan, r));
     out << Num(g.wgs84.latitude_deg, 10) << ',' << Num(g.wgs84.longitude_deg, 10) << ',' << Num(height, 3) << ','
         << Num(w.heading_deg, 2) << ",0,0,2," << Num(w.pitch_deg, 2);
     for (int a = 0; a < 15; ++a) {
@@ -401,7 +410,7 @@ ExportSummary WriteFlightExports(const Plan& plan, const Mission& mission, const
   }
   const HeightReference reference = options.height_reference.value_or(mission.flight.height_reference);
   std::unique_ptr<Geo> geo;
-  if (!mission.proxy.crs.empty() && !plan.path.empty()) geo = std::make_unique<Geo>(plan, mission, reference);
+  if (!mission.proxy.crs.empty() && !plan.path.empty()) geo = std::make_unique<Geo>(mission, reference);
   auto write = [&](const std::string& name, const std::string& text) {
     WriteFileAtomically(dir / name, text);
     summary.files.push_back(dir / name);
@@ -420,13 +429,31 @@ ExportSummary WriteFlightExports(const Plan& plan, const Mission& mission, const
   write("path.kml", Kml(plan, sorties, *geo));
   for (size_t s = 0; s < sorties.size(); ++s) {
     if (sorties[s].last < sorties[s].first + 2) continue;  // no airborne waypoint
-    const auto kmz = dir / SortieName("mission", ".kmz", s, sorties.size());
-    WriteKmz(kmz, WpmlDocument(plan, sorties[s], *geo, mission, options, false),
-             WpmlDocument(plan, sorties[s], *geo, mission, options, true));
-    summary.files.push_back(kmz);
+    const int airborne = static_cast<int>(sorties[s].last - sorties[s].first) - 1;
+    auto over_limit = [&](const std::string& file, const char* format, int limit) {
+      if (airborne <= limit) return false;
+      summary.skipped.push_back(file + ": sortie " + std::to_string(s + 1) + " has " + std::to_string(airborne) +
+                                " waypoints, " + format + " takes at most " + std::to_string(limit) +
+                                " (set flight.max_waypoints to " + std::to_string(limit) + " to split the sorties)");
+      return true;
+    };
+    const std::string kmz_name = SortieName("mission", ".kmz", s, sorties.size());
+    if (!over_limit(kmz_name, "DJI WPML", kWpmlMaxWaypoints)) {
+      WriteKmz(dir / kmz_name, WpmlDocument(plan, sorties[s], *geo, mission, options, false),
+               WpmlDocument(plan, sorties[s], *geo, mission, options, true));
+      summary.files.push_back(dir / kmz_name);
+    }
     write(SortieName("mission", ".plan", s, sorties.size()), QgcPlan(plan, sorties[s], *geo, mission));
     write(SortieName("mission", ".waypoints", s, sorties.size()), Wpl(plan, sorties[s], *geo, mission));
-    write(SortieName("litchi", ".csv", s, sorties.size()), Litchi(plan, sorties[s], *geo, mission));
+    const std::string litchi_name = SortieName("litchi", ".csv", s, sorties.size());
+    write(litchi_name, Litchi(plan, sorties[s], *geo, mission));
+    if (airborne > kLitchiMaxWaypoints) {
+      summary.warnings.push_back(litchi_name + ": sortie " + std::to_string(s + 1) + " has " + std::to_string(airborne) +
+                                 " waypoints; Litchi (4.24 and later) uploads it in blocks of " +
+                                 std::to_string(kLitchiMaxWaypoints) +
+                                 " chained in flight, with the RC link needed at each block (flight.max_waypoints: " +
+                                 std::to_string(kLitchiMaxWaypoints) + " splits the sorties instead)");
+    }
   }
   return summary;
 }

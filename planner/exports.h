@@ -32,6 +32,8 @@ struct ExportSummary {
   std::vector<std::filesystem::path> files;
   bool georeferenced = false;
   std::string message;  // why geo-referenced files were skipped, "" otherwise
+  std::vector<std::string> skipped;   // files not written because a sortie breaks a format's limit
+  std::vector<std::string> warnings;  // files written with a caveat (Litchi's 99-waypoint blocks)
 };
 
 // Writes the exports of plan.path into `dir` (created). Sorties come from plan.stats["sorties"]
@@ -40,6 +42,13 @@ struct ExportSummary {
 // geoid grid.
 ExportSummary WriteFlightExports(const Plan& plan, const Mission& mission, const std::filesystem::path& dir,
                                  const ExportOptions& options = {});
+
+// Waypoints per mission the controllers accept (airborne waypoints of one sortie): DJI WPML
+// allows 65535 per wayline (DJI's WPML reference): a sortie over it gets no KMZ. Litchi takes 99
+// per upload block and chains longer missions in flight: the file is written with a warning.
+// preflight/limits.h holds the same table for `nook check`.
+constexpr int kWpmlMaxWaypoints = 65535;
+constexpr int kLitchiMaxWaypoints = 99;
 
 // Litchi's CSV header (46 comma-separated names, formats.md).
 std::string LitchiHeader();

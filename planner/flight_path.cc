@@ -12,25 +12,12 @@
 #include "core/logging.h"
 #include "core/mesh_io.h"
 #include "core/pose.h"
+#include "planner/takeoff_sites.h"
 
 namespace nook::planner {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// The lowest point above take-off from which flying is safe (clearance, min altitude).
-std::optional<Eigen::Vector3d> SafeHeight(const SafetyChecker& safety, const Eigen::Vector3d& takeoff, double margin) {
-  const double start = std::max(safety.MinZ(), takeoff.z() + safety.clearance_m() + margin);
-  for (double z = start; z <= safety.MaxZ(); z += 0.5) {
-    const Eigen::Vector3d p(takeoff.x(), takeoff.y(), z);
-    if (safety.PointSafe(p, margin)) return p;
-  }
-  return std::nullopt;
-}
-
-bool ColumnClear(const SafetyChecker& safety, const Eigen::Vector3d& takeoff, const Eigen::Vector3d& top) {
-  return !safety.CrossesProxy(takeoff, top) && safety.SegmentSafe(top, top);
-}
 
 Eigen::Vector3d Direction(const Eigen::Vector3d& from, const Eigen::Vector3d& to) {
   const Eigen::Vector3d d = to - from;
@@ -66,6 +53,7 @@ void PathOptions::Check() const {
   safety.Check();
   transitions.Check();
   tour.Check();
+  if (!(takeoff_landing_allowance_s >= 0)) throw InputError("path: takeoff_landing_allowance_s must be >= 0");
   if (!(energy.mass_kg > 0) || !(energy.hover_power_w >= 0) || !(energy.climb_efficiency > 0))
     throw InputError("path: energy model needs mass_kg > 0, hover_power_w >= 0, climb_efficiency > 0");
 }
@@ -74,59 +62,62 @@ std::string PathSummary::BriefReport() const {
   std::ostringstream out;
   out.precision(1);
   out << std::fixed << strips_flown << " strips flown (" << strips_rejected << " rejected), " << total.photos
-      << " photos, " << sorties.size() << " sortie(s), " << total.length_m << " m (" << total.climb_m
+      << " photos, " << sorties.size() << " sortie(s) from " << sites.size() << " take-off site(s), " << total.length_m << " m (" << total.climb_m
       << " m climb), " << total.time_s / 60 << " min, " << total.energy_wh << " Wh; transitions: " << straight
       << " straight, " << climbs << " climb, " << arounds << " around; tour " << tour.method;
+  if (!feasible) out << "; INFEASIBLE: " << infeasible.size() << " sortie limit(s) broken";
   return out.str();
 }
 
-Eigen::Vector3d DefaultTakeoff(const Mission& mission, const RayCaster& caster) {
-  Eigen::Vector3d lo, hi;
-  if (caster.mesh().NumTriangles() == 0) return Eigen::Vector3d::Zero();
-  MeshBounds(caster.mesh(), &lo, &hi);
-  const double offset = mission.StandOffDistanceM() + mission.requirements.min_clearance_m + 5.0;
-  const Eigen::Vector3d centre = 0.5 * (lo + hi);
-  const Eigen::Vector3d candidates[] = {{centre.x(), lo.y() - offset, lo.z()},
-                                        {lo.x() - offset, centre.y(), lo.z()},
-                                        {centre.x(), hi.y() + offset, lo.z()},
-                                        {hi.x() + offset, centre.y(), lo.z()}};
-  for (const Eigen::Vector3d& c : candidates) {
-    const SafetyChecker safety(caster, mission.flight, mission.requirements.min_clearance_m, c);
-    const auto top = SafeHeight(safety, c, TransitionOptions().margin_m);  // as BuildFlightPath asks
-    if (top && ColumnClear(safety, c, *top)) return c;
-  }
-  return candidates[0];
+namespace {
+
+std::string Fixed1(double value) {
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(1);
+  out << value;
+  return out.str();
 }
 
-PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Plan* plan, const PathOptions& options) {
-  options.Check();
-  PathSummary summary;
+// One take-off site's strips: their safety and repair, order, transitions and sorties (steps 1-7),
+// appended to plan->path and summary->sorties.
+void FlySite(const Mission& mission, const RayCaster& caster, const GroundModel& ground, const TakeoffSite& site,
+             int site_index, const PathOptions& options, Plan* plan, PathSummary* summary) {
   const FlightSpec& flight = mission.flight;
   const CostWeights weights = CostWeights::From(flight);
-  summary.takeoff_m = flight.takeoff_m ? *flight.takeoff_m : DefaultTakeoff(mission, caster);
-  const SafetyChecker safety(caster, flight, mission.requirements.min_clearance_m, summary.takeoff_m);
-  plan->path.clear();
+  const Eigen::Vector3d takeoff = site.position_m;
+  const SafetyChecker safety(caster, flight, mission.requirements.min_clearance_m, takeoff, &ground);
 
   // 1. Safety of the strips.
-  summary.safety = CheckAndRepairStrips(safety, plan->camera, &plan->strips, options.safety);
+  std::vector<Strip> site_strips;
+  for (int s : site.strips) site_strips.push_back(plan->strips[s]);
+  std::vector<StripSafety> results = CheckAndRepairStrips(safety, plan->camera, &site_strips, options.safety);
   std::vector<int> flown;  // indices into plan->strips
-  for (size_t s = 0; s < plan->strips.size(); ++s) {
-    const StripSafety& result = summary.safety[s];
+  for (size_t i = 0; i < site.strips.size(); ++i) {
+    const int s = site.strips[i];
+    plan->strips[s] = std::move(site_strips[i]);
+    const StripSafety& result = summary->safety[s] = std::move(results[i]);
     if (result.status != "ok") {
       plan->warnings.push_back({plan->strips[s].object, result.message});
       NOOK_LOG(kWarning) << result.message;
     }
-    if (result.status == "rejected") ++summary.strips_rejected;
-    else if (!plan->strips[s].viewpoints.empty()) flown.push_back(static_cast<int>(s));
+    if (result.status == "rejected") ++summary->strips_rejected;
+    else if (!plan->strips[s].viewpoints.empty()) flown.push_back(s);
   }
+  if (flown.empty()) return;
 
   // 2. The safe height above take-off: the depot of the tour.
-  const auto top = SafeHeight(safety, summary.takeoff_m, options.transitions.margin_m);
-  if (!top || !ColumnClear(safety, summary.takeoff_m, *top)) {
-    summary.ok = false;
-    summary.message = "no clear climb from the take-off point to a safe height";
-    plan->warnings.push_back({-1, summary.message});
-    return summary;
+  const auto top = SafeHeight(safety, takeoff, options.transitions.margin_m);
+  if (!top || !ColumnClear(safety, takeoff, *top)) {
+    const std::string message = "take-off site " + std::to_string(site_index + 1) + " at (" + Fixed1(takeoff.x()) +
+                                ", " + Fixed1(takeoff.y()) + ", " + Fixed1(takeoff.z()) +
+                                "): no clear climb to a safe height; its " + std::to_string(flown.size()) +
+                                " strips are left out";
+    plan->warnings.push_back({-1, message});
+    NOOK_LOG(kWarning) << message;
+    summary->strips_rejected += static_cast<int>(flown.size());
+    if (summary->message.empty()) summary->message = message;
+    return;
   }
   const Eigen::Vector3d depot = *top;
 
@@ -257,7 +248,7 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
     const std::string message = "strip " + strip.id + ": no collision-free transition reaches it; left out of the path";
     plan->warnings.push_back({strip.object, message});
     NOOK_LOG(kWarning) << message;
-    ++summary.strips_rejected;
+    ++summary->strips_rejected;
   }
   const int nk = static_cast<int>(keep.size());
   std::vector<double> kept_matrix(static_cast<size_t>(4) * nk * nk, kInfeasibleCost), kept_cost(nk);
@@ -274,11 +265,14 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
 
   // 6. The order (Eq. 3).
   const TourProblem problem = TourProblem::FromMatrix(nk, std::move(kept_matrix), std::move(kept_cost));
-  summary.tour = SolveTour(problem, options.tour);
+  const TourResult tour = SolveTour(problem, options.tour);
 
   // 7. Waypoints, sortie by sortie: strips in tour order until the battery or the waypoint limit.
   auto end_of = [&](int kept_end) { return 2 * keep[kept_end >> 1] + (kept_end & 1); };
-  const double usable_s = flight.battery_minutes > 0 ? flight.battery_minutes * 60.0 * (1.0 - flight.battery_reserve) : kInf;
+  const size_t first_sortie = summary->sorties.size();
+  const double usable_s = flight.battery_minutes > 0 ? flight.battery_minutes * 60.0 * (1.0 - flight.battery_reserve) -
+                                                           options.takeoff_landing_allowance_s
+                                                     : kInf;
   const int max_waypoints = flight.max_waypoints > 0 ? flight.max_waypoints : std::numeric_limits<int>::max();
   struct Leg {
     Transition to;  // from the previous exit (or depot) to this strip's entry
@@ -313,14 +307,14 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
   };
   // Waypoints of one sortie flying `legs` then home.
   auto build_sortie = [&](const std::vector<Leg>& legs, const Transition& home) {
-    std::vector<Waypoint> out = {TransitWaypoint(summary.takeoff_m), TransitWaypoint(depot)};
+    std::vector<Waypoint> out = {TransitWaypoint(takeoff), TransitWaypoint(depot)};
     for (const Leg& leg : legs) {
       append_transition(&out, leg.to);
       append_strip(&out, leg.entry);
     }
     append_transition(&out, home);
     out.push_back(TransitWaypoint(depot));
-    out.push_back(TransitWaypoint(summary.takeoff_m));
+    out.push_back(TransitWaypoint(takeoff));
     FillTransitHeadings(&out);
     return out;
   };
@@ -335,7 +329,8 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
     plan->path.insert(plan->path.end(), current.begin(), current.end());
     sortie.last_waypoint = static_cast<int>(plan->path.size()) - 1;
     sortie.stats = ComputePathStats(plan->path, sortie.first_waypoint, sortie.last_waypoint, flight, options.energy);
-    summary.sorties.push_back(sortie);
+    sortie.site = site_index;
+    summary->sorties.push_back(sortie);
     legs.clear();
     current.clear();
     previous_exit = 1;
@@ -344,10 +339,10 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
     const std::string message = "strip " + strip.id + ": no collision-free transition found; left out of the path";
     plan->warnings.push_back({strip.object, message});
     NOOK_LOG(kWarning) << message;
-    ++summary.strips_rejected;
+    ++summary->strips_rejected;
   };
-  for (size_t k = 1; k < summary.tour.entries.size(); ++k) {
-    const int entry = end_of(summary.tour.entries[k]);
+  for (size_t k = 1; k < tour.entries.size(); ++k) {
+    const int entry = end_of(tour.entries[k]);
     const Strip& strip = plan->strips[flown[(entry >> 1) - 1]];
     const Transition& home = transition(entry ^ 1, 0);
     if (!home.feasible) {
@@ -372,7 +367,9 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
       const bool fits = stats.time_s <= usable_s && stats.waypoints <= max_waypoints;
       if (fits || legs.empty()) {
         if (!fits) {
-          const std::string message = "strip " + strip.id + " alone exceeds the battery or waypoint limit of a sortie";
+          const std::string message = "strip " + strip.id + " alone needs " + Fixed1(stats.time_s / 60.0) +
+                                      " min and " + std::to_string(stats.waypoints) +
+                                      " waypoints in one sortie, more than the battery or waypoint limit allows";
           plan->warnings.push_back({strip.object, message});
           NOOK_LOG(kWarning) << message;
         }
@@ -386,29 +383,23 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
   }
   close_sortie();
 
-  // 8. Statistics.
-  summary.strips_flown = 0;
-  for (const Sortie& s : summary.sorties) summary.strips_flown += static_cast<int>(s.strips.size());
-  if (!plan->path.empty()) {
-    summary.total = ComputePathStats(plan->path, 0, plan->path.size() - 1, flight, options.energy);
-  }
-  // Count the transitions actually flown and their true Eq. 3 cost.
+  // 8. The transitions actually flown and their true Eq. 3 cost.
   auto count = [&](const Transition& t) {
-    summary.flown_cost += t.cost;
-    if (t.kind == "straight") ++summary.straight;
-    else if (t.kind == "climb") ++summary.climbs;
-    else if (t.kind == "around") ++summary.arounds;
+    summary->flown_cost += t.cost;
+    if (t.kind == "straight") ++summary->straight;
+    else if (t.kind == "climb") ++summary->climbs;
+    else if (t.kind == "around") ++summary->arounds;
   };
   {
     int exit_end = 1;
-    size_t sortie_index = 0, strips_in_sortie = 0;
-    for (size_t k = 1; k < summary.tour.entries.size() && sortie_index < summary.sorties.size(); ++k) {
-      const int entry = end_of(summary.tour.entries[k]);
+    size_t sortie_index = first_sortie, strips_in_sortie = 0;
+    for (size_t k = 1; k < tour.entries.size() && sortie_index < summary->sorties.size(); ++k) {
+      const int entry = end_of(tour.entries[k]);
       const std::string& id = plan->strips[flown[(entry >> 1) - 1]].id;
-      const Sortie& sortie = summary.sorties[sortie_index];
+      const Sortie& sortie = summary->sorties[sortie_index];
       if (std::find(sortie.strips.begin(), sortie.strips.end(), id) == sortie.strips.end()) continue;
       count(transition(exit_end, entry));
-      summary.flown_cost += node_cost[entry >> 1];
+      summary->flown_cost += node_cost[entry >> 1];
       exit_end = entry ^ 1;
       if (++strips_in_sortie == sortie.strips.size()) {
         count(transition(exit_end, 0));
@@ -418,8 +409,86 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
       }
     }
   }
+  // The tours of all sites: costs and bounds add up.
+  if (summary->tour.entries.empty()) {
+    summary->tour = tour;
+  } else {
+    summary->tour.cost += tour.cost;
+    summary->tour.lower_bound += tour.lower_bound;
+    summary->tour.exact = summary->tour.exact && tour.exact;
+    summary->tour.feasible = summary->tour.feasible && tour.feasible;
+    summary->tour.kicks += tour.kicks;
+    summary->tour.seconds += tour.seconds;
+    summary->tour.entries.insert(summary->tour.entries.end(), tour.entries.begin(), tour.entries.end());
+  }
+}
+
+}  // namespace
+
+PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Plan* plan, const PathOptions& options) {
+  options.Check();
+  PathSummary summary;
+  const FlightSpec& flight = mission.flight;
+  const CostWeights weights = CostWeights::From(flight);
+  plan->path.clear();
+  summary.safety.resize(plan->strips.size());
+  for (size_t s = 0; s < plan->strips.size(); ++s) {
+    summary.safety[s].strip = plan->strips[s].id;
+    summary.safety[s].status = "ok";
+  }
+
+  // Where each strip is flown from; the ground beneath the drone includes those sites.
+  const GroundModel terrain(caster.mesh());
+  const std::vector<TakeoffSite> sites = ChooseTakeoffSites(mission, caster, terrain, plan->strips, options.sites);
+  std::vector<Eigen::Vector3d> site_points;
+  for (const TakeoffSite& site : sites) site_points.push_back(site.position_m);
+  const GroundModel ground(caster.mesh(), site_points);
+  summary.takeoff_m = sites.front().position_m;
+  for (size_t k = 0; k < sites.size(); ++k) {
+    summary.sites.push_back(sites[k].position_m);
+    FlySite(mission, caster, ground, sites[k], static_cast<int>(k), options, plan, &summary);
+  }
+
+  // 9. Statistics and feasibility: a sortie the battery cannot fly, or with more waypoints than
+  // allowed, makes the plan infeasible (nook plan then writes no flight-controller file).
+  summary.strips_flown = 0;
+  for (const Sortie& s : summary.sorties) summary.strips_flown += static_cast<int>(s.strips.size());
+  // The totals add up the sorties: carrying the drone between take-off sites is not flown.
+  for (const Sortie& sortie : summary.sorties) {
+    PathStats& t = summary.total;
+    const PathStats& s = sortie.stats;
+    t.waypoints += s.waypoints;
+    t.photos += s.photos;
+    t.horizontal_m += s.horizontal_m;
+    t.climb_m += s.climb_m;
+    t.descent_m += s.descent_m;
+    t.length_m += s.length_m;
+    t.altitude_changes += s.altitude_changes;
+    t.turn_sum_deg += s.turn_sum_deg;
+    t.time_s += s.time_s;
+    t.energy_wh += s.energy_wh;
+  }
+  const double usable_s = flight.battery_minutes > 0 ? flight.battery_minutes * 60.0 * (1.0 - flight.battery_reserve)
+                                                     : std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < summary.sorties.size(); ++i) {
+    const PathStats& stats = summary.sorties[i].stats;
+    const std::string name = "sortie " + std::to_string(i + 1) + " (take-off site " +
+                             std::to_string(summary.sorties[i].site + 1) + ")";
+    const double needed_s = stats.time_s + options.takeoff_landing_allowance_s;
+    if (needed_s > usable_s) {
+      summary.infeasible.push_back(name + ": " + Fixed1(needed_s / 60.0) + " min of flight with take-off and landing, the battery gives " +
+                                   Fixed1(usable_s / 60.0) + " min (" + Fixed1(flight.battery_minutes) +
+                                   " min less the " + Fixed1(100.0 * flight.battery_reserve) + " % reserve)");
+    }
+    if (flight.max_waypoints > 0 && stats.waypoints > flight.max_waypoints) {
+      summary.infeasible.push_back(name + ": " + std::to_string(stats.waypoints) + " waypoints, flight.max_waypoints is " +
+                                   std::to_string(flight.max_waypoints));
+    }
+  }
+  summary.feasible = summary.infeasible.empty();
   summary.ok = summary.strips_flown > 0;
-  summary.message = summary.ok ? summary.BriefReport() : "no strip can be flown safely";
+  if (summary.ok) summary.message = summary.BriefReport();
+  else if (summary.message.empty()) summary.message = "no strip can be flown safely";
 
   nlohmann::json sorties = nlohmann::json::array();
   for (size_t i = 0; i < summary.sorties.size(); ++i) {
@@ -429,6 +498,9 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
     j["first_waypoint"] = s.first_waypoint;
     j["last_waypoint"] = s.last_waypoint;
     j["strips"] = s.strips;
+    j["site"] = s.site + 1;
+    const Eigen::Vector3d& site = summary.sites[s.site];
+    j["takeoff_m"] = {site.x(), site.y(), site.z()};
     sorties.push_back(j);
   }
   nlohmann::json repairs = nlohmann::json::array();
@@ -441,6 +513,12 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
   const nlohmann::json total = summary.total.ToJson();
   for (const auto& [key, value] : total.items()) plan->stats[key] = value;
   plan->stats["takeoff_m"] = {summary.takeoff_m.x(), summary.takeoff_m.y(), summary.takeoff_m.z()};
+  nlohmann::json sites_json = nlohmann::json::array();
+  for (const Eigen::Vector3d& p : summary.sites) sites_json.push_back({p.x(), p.y(), p.z()});
+  plan->stats["takeoff_sites"] = sites_json;
+  plan->stats["min_agl_m"] = flight.MinAglM();
+  plan->stats["feasible"] = summary.feasible;
+  plan->stats["infeasible"] = summary.infeasible;
   plan->stats["strips_flown"] = summary.strips_flown;
   plan->stats["strips_rejected"] = summary.strips_rejected;
   plan->stats["sorties"] = sorties;

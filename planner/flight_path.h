@@ -18,6 +18,7 @@
 #include "core/ray_caster.h"
 #include "planner/flight_stats.h"
 #include "planner/safety.h"
+#include "planner/takeoff_sites.h"
 #include "planner/tour_solver.h"
 #include "planner/transitions.h"
 
@@ -25,9 +26,15 @@ namespace nook::planner {
 
 struct PathOptions {
   SafetyOptions safety;
+  TakeoffSiteOptions sites;
   TransitionOptions transitions;
   TourOptions tour = DefaultTourOptions();
   EnergyModel energy;
+  // Every sortie also spends this on the ground-to-air climb and the landing, beyond its legs
+  // (spool-up, the controllers' own take-off and landing). A sortie fits the battery when its
+  // flight time plus this is within flight.battery_minutes less the reserve. The preflight
+  // (preflight/limits.h) charges the same 20 s.
+  double takeoff_landing_allowance_s = 20.0;
   // Throws nook::InputError naming the option.
   void Check() const;
   // Reproducible ordering: a kick budget, the time limit only as a backstop.
@@ -43,13 +50,19 @@ struct Sortie {
   int first_waypoint = 0;  // index into plan.path (the take-off point)
   int last_waypoint = 0;   // the landing point
   std::vector<std::string> strips;
+  int site = 0;  // index into PathSummary::sites
   PathStats stats;
 };
 
 struct PathSummary {
   bool ok = true;       // false when no strip could be flown
   std::string message;  // one line
-  Eigen::Vector3d takeoff_m = Eigen::Vector3d::Zero();
+  // False when a sortie needs more than the battery gives (after the reserve) or more waypoints
+  // than flight.max_waypoints; `infeasible` names each such sortie with its figures.
+  bool feasible = true;
+  std::vector<std::string> infeasible;
+  Eigen::Vector3d takeoff_m = Eigen::Vector3d::Zero();  // the first site
+  std::vector<Eigen::Vector3d> sites;                   // take-off sites, planner/takeoff_sites.h
   int strips_flown = 0;
   int strips_rejected = 0;
   std::vector<StripSafety> safety;
@@ -61,12 +74,10 @@ struct PathSummary {
   std::string BriefReport() const;
 };
 
-// Chooses a take-off point when the mission gives none: on the proxy's lowest level, south of
-// it by stand-off + clearance + 5 m (then west, north, east), with a clear column to the safe height.
-Eigen::Vector3d DefaultTakeoff(const Mission& mission, const RayCaster& caster);
-
 // Fills plan->path, plan->stats (see docs/flight_path.md) and appends plan->warnings. Strips are
-// repaired in place. Throws nook::InputError for invalid options.
+// repaired in place. Each take-off site (planner/takeoff_sites.h) flies its own strips in its own
+// sorties. Throws nook::InputError for invalid options; an infeasible plan is reported in the
+// summary and in plan->stats["feasible"], not thrown.
 PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Plan* plan,
                             const PathOptions& options = {});
 

@@ -78,8 +78,9 @@ class GapFiller {
         caster_(caster),
         options_(options),
         plan_(plan),
-        safety_(caster, mission.flight, mission.requirements.min_clearance_m,
-                mission.flight.takeoff_m ? *mission.flight.takeoff_m : DefaultTakeoff(mission, caster)) {
+        ground_(mesh, mission.flight.takeoff_sites_m),
+        safety_(caster, mission.flight, mission.requirements.min_clearance_m, AltitudeAnchor(mission, ground_, *plan),
+                &ground_) {
     const evaluation::PlanMission plan_mission = evaluation::MissionFromPlan(*plan);
     objects_ = plan_mission.objects.empty() ? mission.objects : plan_mission.objects;
     evaluation::EvaluateOptions options_in;
@@ -250,19 +251,39 @@ class GapFiller {
         const double distance = 0.95 * d * std::cos(tilt);
         for (int k = 0; k < turns; ++k) {
           const double turn = 2.0 * kPi * k / turns;
-          const Eigen::Vector3d direction =
+          Eigen::Vector3d direction =
               (std::cos(tilt) * patch.normal + std::sin(tilt) * (std::cos(turn) * t1 + std::sin(turn) * t2)).normalized();
-          for (double factor : {1.0, 0.75, 0.55}) {
-            const double range = distance * factor;
+          // A view from under the ground (a wall's base seen from below) is taken from the mirror
+          // direction above instead (t1 is horizontal, so flipping t2 mirrors the height).
+          const double lowest_z = ground_.HeightAt((patch.aim_m + direction * distance).head<2>()) +
+                                  safety_.min_agl_m() + options_.safety_margin_m;
+          if ((patch.aim_m + direction * distance).z() < lowest_z) {
+            direction = (std::cos(tilt) * patch.normal + std::sin(tilt) * (std::cos(turn) * t1 - std::sin(turn) * t2))
+                            .normalized();
+          }
+          // Nearer stand-offs where the view is blocked (a street canyon: the facing building),
+          // down to the free distance along the direction less the clearance.
+          const RayHit blocker = caster_.Intersect({patch.aim_m + direction * 0.02, direction, 0.0, distance});
+          const double free_range = blocker.hit ? blocker.t - clearance - options_.safety_margin_m - 0.1 : distance;
+          for (double factor : {1.0, 0.75, 0.55, 0.0}) {
+            const double range = factor > 0 ? distance * factor : std::min(free_range, 0.55 * distance);
+            if (factor == 0.0 && !(free_range < 0.55 * distance)) break;
             if (range < 1.05 * clearance) break;
             Viewpoint v;
             v.position_m = patch.aim_m + direction * range;
+            // Still too low (the base of a wall seen head-on): up to the minimum height above the
+            // ground, looking down a little; the distance, and so the GSD, hardly changes.
+            const double low = safety_.min_agl_m() + options_.safety_margin_m - ground_.HeightAboveGround(v.position_m);
+            if (low > 0) v.position_m.z() += low;
             AimAt(&v, patch.aim_m);
             v.target_m = patch.aim_m;
             if (v.pitch_deg < pitch_min || v.pitch_deg > pitch_max) break;
             if (!safety_.PointSafe(v.position_m, options_.safety_margin_m)) continue;
+            const Eigen::Vector3d sight = v.position_m - patch.aim_m;
+            const double sight_range = sight.norm();
+            const Eigen::Vector3d sight_direction = sight / sight_range;
             const double lead = 0.02;
-            if (caster_.Occluded({patch.aim_m + direction * lead, direction, 0.0, range - lead - 1e-3})) continue;
+            if (caster_.Occluded({patch.aim_m + sight_direction * lead, sight_direction, 0.0, sight_range - lead - 1e-3})) continue;
             Candidate candidate;
             candidate.viewpoint = v;
             candidate.object = patch.object;
@@ -360,6 +381,7 @@ class GapFiller {
   const RayCaster& caster_;
   const GapFillingOptions& options_;
   Plan* plan_;
+  GroundModel ground_;  // before safety_, which reads it
   SafetyChecker safety_;
   std::vector<PhotographicObjectSpec> objects_;
   evaluation::EvaluateOptions eval_options_;

@@ -46,11 +46,16 @@ std::string Fixed(double value, int digits = 2) {
 }  // namespace
 
 SafetyChecker::SafetyChecker(const RayCaster& caster, const FlightSpec& flight, double clearance_m,
-                             const Eigen::Vector3d& takeoff_m)
-    : caster_(caster), no_fly_(flight.no_fly), clearance_m_(clearance_m), takeoff_m_(takeoff_m) {
+                             const Eigen::Vector3d& takeoff_m, const GroundModel* ground)
+    : caster_(caster), no_fly_(flight.no_fly), clearance_m_(clearance_m), takeoff_m_(takeoff_m), ground_(ground) {
   min_z_ = flight.min_altitude_m ? takeoff_m.z() + *flight.min_altitude_m : -kInf;
   max_z_ = takeoff_m.z() + flight.max_altitude_m.value_or(120.0);
+  min_agl_m_ = flight.MinAglM();
   empty_mesh_ = caster.mesh().NumTriangles() == 0;
+  if (!ground_) {
+    own_ground_ = std::make_shared<GroundModel>(caster.mesh(), std::span<const Eigen::Vector3d>(&takeoff_m, 1));
+    ground_ = own_ground_.get();
+  }
 }
 
 double SafetyChecker::SurfaceDistance(const Eigen::Vector3d& point_m) const {
@@ -87,12 +92,14 @@ double SafetyChecker::FreeDistance(const Eigen::Vector3d& p, double margin_m, bo
 }
 
 bool SafetyChecker::PointSafe(const Eigen::Vector3d& p, double margin_m) const {
-  return FreeDistance(p, margin_m) >= -kToleranceM && (empty_mesh_ || !caster_.IsInside(p));
+  return FreeDistance(p, margin_m) >= -kToleranceM && ground_->HeightAboveGround(p) >= min_agl_m_ - kToleranceM &&
+         (empty_mesh_ || !caster_.IsInside(p));
 }
 
 bool SafetyChecker::SegmentSafe(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double margin_m,
                                 bool check_min_altitude) const {
   if (!empty_mesh_ && caster_.IsInside(a)) return false;
+  if (check_min_altitude && ground_->MinHeightAboveGround(a, b) < min_agl_m_ - kToleranceM) return false;
   const double length = (b - a).norm();
   const Eigen::Vector3d dir = length > 0 ? Eigen::Vector3d((b - a) / length) : Eigen::Vector3d::Zero();
   double t = 0.0;
@@ -112,12 +119,16 @@ bool SafetyChecker::PolylineSafe(const std::vector<Eigen::Vector3d>& points, dou
 }
 
 std::string SafetyChecker::Violation(const Eigen::Vector3d& p) const {
+  // Under the ground first: such a point is often "inside" by ray parity too, and this says why.
+  const double agl = ground_->HeightAboveGround(p);
+  if (agl < 0) return Fixed(-agl) + " m under the ground";
   if (!empty_mesh_ && caster_.IsInside(p)) return "inside the proxy";
   const double surface = SurfaceDistance(p);
   if (surface < clearance_m_ - kToleranceM)
     return Fixed(surface) + " m from the proxy (clearance " + Fixed(clearance_m_) + " m)";
   int volume = -1;
   if (NoFlyDistance(p, &volume) < 0) return "in no-fly volume " + std::to_string(volume);
+  if (agl < min_agl_m_ - kToleranceM) return Fixed(agl) + " m above the ground (minimum " + Fixed(min_agl_m_) + " m)";
   if (p.z() < min_z_) return "below the minimum altitude";
   if (p.z() > max_z_) return "above the maximum altitude";
   return "";
@@ -161,10 +172,17 @@ std::string StripViolation(const SafetyChecker& safety, const Strip& strip) {
   return "";
 }
 
-// Pushes one point out of the proxy's clearance zone along the nearest-surface normal.
+// Pushes one point out of the proxy's clearance zone along the nearest-surface normal, or up above
+// the ground.
 bool PushOut(const SafetyChecker& safety, const SafetyOptions& options, Eigen::Vector3d* p) {
   const Eigen::Vector3d start = *p;
   const double want = safety.clearance_m() + options.repair_margin_m;
+  // Too low over the ground (or under it): straight up to the minimum height plus the margin.
+  const double agl = safety.ground().HeightAboveGround(*p);
+  if (agl < safety.min_agl_m()) {
+    p->z() += safety.min_agl_m() + options.repair_margin_m - agl;
+    if (safety.PointSafe(*p)) return (*p - start).norm() <= options.max_push_m;
+  }
   const bool inside = safety.caster().mesh().NumTriangles() > 0 && safety.caster().IsInside(*p);
   for (int iter = 0; iter < 8; ++iter) {
     const NearestSurface nearest = safety.caster().Nearest(*p);

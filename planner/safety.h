@@ -9,14 +9,21 @@
 // f >= -kToleranceM; a violation narrower than kMinStepM can be missed, by at most kMinStepM.
 // A segment never crosses the surface unseen (it would pass distance 0 < clearance). Points inside
 // the closed proxy (a wall's interior) are caught by RayCaster::IsInside at the segment start.
+//
+// Above the ground: distance to the mesh cannot tell a point 10 m under a road (far from every
+// triangle) from one above it, so every point also keeps flight.min_agl_m above the ground height
+// field (core/ground_model.h), and segments are tested against it exactly
+// (GroundModel::MinHeightAboveGround), apart from the vertical take-off column.
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/camera.h"
+#include "core/ground_model.h"
 #include "core/mission.h"
 #include "core/plan.h"
 #include "core/ray_caster.h"
@@ -29,14 +36,18 @@ class SafetyChecker {
   static constexpr double kToleranceM = 1e-6;
 
   // `takeoff_m` anchors the altitude limits (heights relative to take-off). max_altitude defaults
-  // to 120 m (EU open category) when the mission gives none.
+  // to 120 m (EU open category) when the mission gives none. `ground` (outlives the checker) is
+  // the ground beneath the drone; null: a field built here from the mesh and the take-off point.
+  // The minimum height above it is flight.MinAglM().
   SafetyChecker(const RayCaster& caster, const FlightSpec& flight, double clearance_m,
-                const Eigen::Vector3d& takeoff_m);
+                const Eigen::Vector3d& takeoff_m, const GroundModel* ground = nullptr);
 
   double clearance_m() const { return clearance_m_; }
   const Eigen::Vector3d& takeoff_m() const { return takeoff_m_; }
   double MinZ() const { return min_z_; }  // lowest allowed z (proxy frame)
   double MaxZ() const { return max_z_; }  // highest allowed z
+  double min_agl_m() const { return min_agl_m_; }
+  const GroundModel& ground() const { return *ground_; }
 
   // Distance to the proxy surface (infinite for an empty mesh).
   double SurfaceDistance(const Eigen::Vector3d& point_m) const;
@@ -45,9 +56,10 @@ class SafetyChecker {
   // take-off column.
   double FreeDistance(const Eigen::Vector3d& point_m, double margin_m = 0.0,
                       bool check_min_altitude = true) const;
-  // Free and not inside the closed proxy.
+  // Free, at least min_agl_m above the ground and not inside the closed proxy.
   bool PointSafe(const Eigen::Vector3d& point_m, double margin_m = 0.0) const;
-  // Every point of [a, b] free (a's inside test included).
+  // Every point of [a, b] free and above the ground (a's inside test included; the ground only
+  // when `check_min_altitude`).
   bool SegmentSafe(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double margin_m = 0.0,
                    bool check_min_altitude = true) const;
   // Polyline version.
@@ -68,7 +80,10 @@ class SafetyChecker {
   double clearance_m_;
   Eigen::Vector3d takeoff_m_;
   double min_z_, max_z_;
+  double min_agl_m_;
   bool empty_mesh_;
+  std::shared_ptr<const GroundModel> own_ground_;  // when the caller gave none
+  const GroundModel* ground_;
 };
 
 struct SafetyOptions {

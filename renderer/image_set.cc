@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -62,15 +63,38 @@ void WriteImageFile(const fs::path& path, const cv::Mat& image, const std::vecto
   });
 }
 
-double TakeoffHeight(const Plan& plan, const Mesh& mesh) {
-  if (plan.mission.contains("flight") && plan.mission["flight"].contains("takeoff_m")) {
-    return plan.mission["flight"]["takeoff_m"][2].get<double>();
+// Height of the take-off point each photo is flown from (a sortie starts at its take-off site,
+// plan.path's first waypoint of the sortie), for DJI's RelativeAltitude. Viewpoints the path
+// does not fly fall back to the first take-off, or to the mesh's lowest point without a path.
+class TakeoffHeights {
+ public:
+  TakeoffHeights(const Plan& plan, const Mesh& mesh) {
+    if (plan.path.empty()) {
+      Eigen::Vector3d lo, hi;
+      MeshBounds(mesh, &lo, &hi);
+      fallback_ = lo.z();
+      return;
+    }
+    fallback_ = plan.path.front().position_m.z();
+    double site_z = fallback_;
+    std::vector<int> firsts;
+    if (plan.stats.contains("sorties")) {
+      for (const auto& sortie : plan.stats["sorties"]) firsts.push_back(sortie.value("first_waypoint", 0));
+    }
+    for (size_t i = 0; i < plan.path.size(); ++i) {
+      if (std::find(firsts.begin(), firsts.end(), static_cast<int>(i)) != firsts.end()) site_z = plan.path[i].position_m.z();
+      if (plan.path[i].photo) by_viewpoint_.emplace(plan.path[i].viewpoint, site_z);
+    }
   }
-  if (!plan.path.empty()) return plan.path.front().position_m.z();
-  Eigen::Vector3d lo, hi;
-  MeshBounds(mesh, &lo, &hi);
-  return lo.z();
-}
+  double Of(const std::string& viewpoint) const {
+    const auto it = by_viewpoint_.find(viewpoint);
+    return it == by_viewpoint_.end() ? fallback_ : it->second;
+  }
+
+ private:
+  std::map<std::string, double> by_viewpoint_;
+  double fallback_ = 0.0;
+};
 
 ordered_json Matrix4(const Eigen::Isometry3d& transform) {
   ordered_json rows = ordered_json::array();
@@ -98,7 +122,7 @@ ImageSetSummary RenderImageSet(const Plan& plan, const ImageSetOptions& options)
   const Mesh mesh = LoadMesh(plan.proxy.path, {plan.proxy.up, plan.proxy.unit_scale});
   std::unique_ptr<Georeference> georeference;
   if (!plan.proxy.crs.empty()) georeference = std::make_unique<Georeference>(plan.proxy.crs, plan.proxy.offset_m);
-  const double takeoff_z = TakeoffHeight(plan, mesh);
+  const TakeoffHeights takeoff_heights(plan, mesh);
 
   CreateDirectories(images_dir);
   if (options.depth) CreateDirectories(options.out_dir / "depth");
@@ -123,7 +147,8 @@ ImageSetSummary RenderImageSet(const Plan& plan, const ImageSetOptions& options)
       const GeodeticPoint p = georeference->ToWgs84(selected.viewpoint->position_m);
       entry["latitude_deg"] = p.latitude_deg;
       entry["longitude_deg"] = p.longitude_deg;
-      entry["ellipsoidal_height_m"] = p.ellipsoidal_height_m;
+      // Only where the CRS gives absolute heights (a compound or 3D CRS); never a guess.
+      if (std::isfinite(p.ellipsoidal_height_m)) entry["ellipsoidal_height_m"] = p.ellipsoidal_height_m;
     }
     images_json.push_back(std::move(entry));
   }
@@ -187,10 +212,13 @@ ImageSetSummary RenderImageSet(const Plan& plan, const ImageSetOptions& options)
           double yaw = selected.viewpoint->heading_deg;
           if (yaw > 180) yaw -= 360;
           metadata.gimbal_yaw_deg = metadata.flight_yaw_deg = yaw;
-          metadata.relative_altitude_m = selected.viewpoint->position_m.z() - takeoff_z;
+          metadata.relative_altitude_m = selected.viewpoint->position_m.z() - takeoff_heights.Of(selected.viewpoint->id);
           if (georeference) {
             metadata.position = georeference->ToWgs84(selected.viewpoint->position_m);
-            if (georeference->HasEgm96()) metadata.altitude_amsl_m = georeference->Egm96Height(*metadata.position);
+            // EXIF altitude only where the CRS gives absolute (EGM96) heights.
+            if (georeference->HasHeight(AbsoluteHeight::kEgm96)) {
+              metadata.altitude_amsl_m = georeference->Egm96Height(selected.viewpoint->position_m);
+            }
           }
           WritePhotoMetadata(with_extension, metadata);
           fs::rename(with_extension, temporary);

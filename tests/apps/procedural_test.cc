@@ -365,8 +365,8 @@ TEST_P(ProceduralAsset, MissionLoadsAndItsObjectsLieOnTheGeometry) {
   EXPECT_EQ(mission.proxy.up, 'z');
   EXPECT_FALSE(mission.proxy.crs.empty());
   EXPECT_GT(mission.proxy.offset_m.norm(), 1e5);
-  ASSERT_TRUE(mission.flight.takeoff_m.has_value());
-  EXPECT_NEAR(mission.flight.takeoff_m->z(), 0.0, 1e-9);
+  ASSERT_EQ(mission.flight.takeoff_sites_m.size(), 1u);
+  EXPECT_NEAR(mission.flight.takeoff_sites_m[0].z(), 0.0, 1e-9);
   ASSERT_GE(mission.objects.size(), 3u);
   const Mesh& mesh = asset.mesh;
   for (const PhotographicObjectSpec& object : mission.objects) {
@@ -396,7 +396,7 @@ TEST_P(ProceduralAsset, MissionLoadsAndItsObjectsLieOnTheGeometry) {
   // The takeoff point is on open ground, away from the model.
   Eigen::Vector3d lo, hi;
   Bounds(mesh, true, &lo, &hi);
-  EXPECT_GT(DistanceToMesh(mesh, *mission.flight.takeoff_m + Eigen::Vector3d(0, 0, 1.0)), 0.9);
+  EXPECT_GT(DistanceToMesh(mesh, mission.flight.takeoff_sites_m.at(0) + Eigen::Vector3d(0, 0, 1.0)), 0.9);
 }
 
 INSTANTIATE_TEST_SUITE_P(Assets, ProceduralAsset, ::testing::Values("tower", "city_wall", "courtyard"),

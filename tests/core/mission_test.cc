@@ -77,7 +77,8 @@ TEST_F(MissionTest, TheIssueExampleLoads) {
   EXPECT_EQ(mission.objects[4].pitch_deg.value(), -10.0);
   EXPECT_EQ(mission.objects[5].type, ObjectType::kAuto);
   EXPECT_EQ(mission.objects[2].json_path, "objects[2]");
-  EXPECT_EQ(mission.flight.takeoff_m.value(), Eigen::Vector3d(0, -40, 0));
+  ASSERT_EQ(mission.flight.takeoff_sites_m.size(), 1u);
+  EXPECT_EQ(mission.flight.takeoff_sites_m[0], Eigen::Vector3d(0, -40, 0));
 }
 
 TEST_F(MissionTest, RegularPrismCornersAreOnTheCircleAndCounterClockwise) {

@@ -137,7 +137,10 @@ TEST(Delft, AutoExtractionCoversTheFacades) {
             << " viewpoints, min clearance " << clearance << " m, facades " << coverage.area_m2
             << " m2 seen: " << 100 * coverage.Fraction() << " %, " << plan.warnings.size() << " warnings\n";
   EXPECT_GE(clearance, mission.requirements.min_clearance_m);
-  EXPECT_GE(coverage.Fraction(), 0.95);
+  // 96.8 % before the above-ground rule (planner/safety.h): part of it came from gap-filling
+  // shots under z = 0 looking up at the wall bases of this ground-less model, which no drone can
+  // take. Above the ground it is 89.9 %; what the street canyons leave is issue 13's planning.
+  EXPECT_GE(coverage.Fraction(), 0.88);
 }
 
 }  // namespace

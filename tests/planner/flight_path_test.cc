@@ -139,6 +139,81 @@ TEST(FlightPath, SortiesSplitAtStripBoundariesForBatteryAndWaypointLimit) {
   EXPECT_EQ(plan.stats.at("photos").get<int>(), 72);
 }
 
+// Two buildings 2 km apart and no take-off in the mission: each is flown from its own site
+// beside it, on the ground, and every sortie fits the battery.
+TEST(FlightPath, DistantBuildingsFlyFromTheirOwnTakeoffSites) {
+  Mesh mesh = testing::EmptyMesh();
+  testing::AddPrism(&mesh, {{0, 0}, {20, 0}, {20, 10}, {0, 10}}, 0, 10, true);
+  testing::AddPrism(&mesh, {{2000, 500}, {2020, 500}, {2020, 510}, {2000, 510}}, 30, 40, true);  // 30 m higher
+  const RayCaster caster(mesh);
+  auto make_plan = [] {
+    Plan plan;
+    plan.camera = CameraPreset("dji_p4rtk");
+    plan.strips.push_back(testing::MakeStrip("west", {0, -8, 5}, {20, -8, 5}, 4, {0, 8, 0}));
+    plan.strips.push_back(testing::MakeStrip("east", {2000, 492, 35}, {2020, 492, 35}, 4, {0, 8, 0}));
+    return plan;
+  };
+  const Mission mission = testing::WriteMission(testing::MakeTempDir("two_sites"), mesh, json::array({{{"type", "auto"}}}),
+                                                0.003, {{"flight", {{"battery_minutes", 10}}}});
+  Plan plan = make_plan();
+  const planner::PathSummary summary = planner::BuildFlightPath(mission, caster, &plan);
+  std::cout << "two sites: " << summary.BriefReport() << "\n";
+  ASSERT_TRUE(summary.ok) << summary.message;
+  EXPECT_TRUE(summary.feasible);
+  ASSERT_EQ(summary.sites.size(), 2u);
+  ASSERT_EQ(summary.sorties.size(), 2u);
+  EXPECT_EQ(plan.stats["feasible"], true);
+  for (const planner::Sortie& sortie : summary.sorties) {
+    const Eigen::Vector3d takeoff = plan.path[sortie.first_waypoint].position_m;
+    EXPECT_EQ(takeoff, summary.sites[sortie.site]);
+    // Beside its own strip (clearance + 5 m beyond its viewpoints), not 2 km away.
+    double nearest = 1e300;
+    for (int i = sortie.first_waypoint; i <= sortie.last_waypoint; ++i) {
+      if (plan.path[i].photo) nearest = std::min(nearest, (plan.path[i].position_m - takeoff).head<2>().norm());
+    }
+    EXPECT_LT(nearest, 40.0);
+    EXPECT_LT(sortie.stats.time_s, 10 * 60 * 0.75);
+  }
+  // The eastern site stands on its building's ground, 30 m up.
+  EXPECT_NEAR(summary.sites[1].z(), 30.0, 1e-3);
+  EXPECT_NEAR(summary.sites[0].z(), 0.0, 1e-3);
+
+  // Named sites: each strip flies from the nearest one.
+  const Mission named = testing::WriteMission(
+      testing::MakeTempDir("two_named_sites"), mesh, json::array({{{"type", "auto"}}}), 0.003,
+      {{"flight", {{"takeoff_m", json::array({{2030, 480, 30}, {-20, -20, 0}})}}}});
+  Plan named_plan = make_plan();
+  const planner::PathSummary named_summary = planner::BuildFlightPath(named, caster, &named_plan);
+  ASSERT_EQ(named_summary.sorties.size(), 2u);
+  for (const planner::Sortie& sortie : named_summary.sorties) {
+    const Eigen::Vector3d takeoff = named_plan.path[sortie.first_waypoint].position_m;
+    EXPECT_EQ(sortie.strips.front() == "east", takeoff.x() > 1000) << sortie.strips.front();
+  }
+}
+
+// One take-off 2 km from a strip and a 3-minute battery: the sortie cannot be flown, and the plan
+// says so with the sortie's figures instead of exporting it.
+TEST(FlightPath, SortieLongerThanTheBatteryMakesThePlanInfeasible) {
+  Mesh mesh = testing::EmptyMesh();
+  testing::AddPrism(&mesh, {{0, 0}, {20, 0}, {20, 10}, {0, 10}}, 0, 10, true);
+  const RayCaster caster(mesh);
+  Plan plan;
+  plan.camera = CameraPreset("dji_p4rtk");
+  plan.strips.push_back(testing::MakeStrip("far", {0, -8, 5}, {20, -8, 5}, 4, {0, 8, 0}));
+  const Mission mission = testing::WriteMission(
+      testing::MakeTempDir("infeasible"), mesh, json::array({{{"type", "auto"}}}), 0.003,
+      {{"flight", {{"takeoff_m", {0, -2000, 0}}, {"battery_minutes", 3}, {"transition_speed_mps", 5}}}});
+  const planner::PathSummary summary = planner::BuildFlightPath(mission, caster, &plan);
+  ASSERT_TRUE(summary.ok);
+  EXPECT_FALSE(summary.feasible);
+  ASSERT_EQ(summary.infeasible.size(), 1u);
+  EXPECT_NE(summary.infeasible[0].find("sortie 1 (take-off site 1): "), std::string::npos) << summary.infeasible[0];
+  EXPECT_NE(summary.infeasible[0].find("the battery gives 2.2 min (3.0 min less the 25.0 % reserve)"),
+            std::string::npos) << summary.infeasible[0];
+  EXPECT_EQ(plan.stats["feasible"], false);
+  EXPECT_EQ(plan.stats["infeasible"].size(), 1u);
+}
+
 // The bundled assets (nook asset NAME --out assets/NAME): planned, flown, and checked independently.
 TEST(FlightPath, BundledAssetsKeepTheClearance) {
   int checked = 0;

@@ -107,6 +107,40 @@ TEST(Safety, UnrepairableStripIsLeftOutOfThePathWithAWarning) {
   for (const Waypoint& w : plan.path) EXPECT_FALSE(caster.IsInside(w.position_m));
 }
 
+// A 200 x 200 m ground of two triangles at z = 0 and a wall on it: a point 10 m under the ground
+// is farther than the clearance from every triangle, and must still be unsafe.
+TEST(Safety, PointsUnderTheGroundAreUnsafeWhateverTheirDistanceToTheMesh) {
+  Mesh mesh = MakeWall();
+  const int base = mesh.NumVertices();
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(-100, -100, 0), Eigen::Vector3d(100, -100, 0),
+                                   Eigen::Vector3d(100, 100, 0), Eigen::Vector3d(-100, 100, 0)}) {
+    mesh.positions.push_back(p.cast<float>());
+  }
+  mesh.triangles.emplace_back(base, base + 1, base + 2);
+  mesh.triangles.emplace_back(base, base + 2, base + 3);
+  mesh.triangle_material.insert(mesh.triangle_material.end(), 2, 0);
+  mesh.triangle_group.insert(mesh.triangle_group.end(), 2, 0);
+  const RayCaster caster(mesh);
+  FlightSpec flight = Flight();
+  flight.min_agl_m = 2.0;
+  const planner::SafetyChecker safety(caster, flight, 3.0, {0, -30, 0});
+  const Eigen::Vector3d under(0, -30, -10);
+  EXPECT_GT(safety.SurfaceDistance(under), 3.0);  // distance alone would let it pass
+  EXPECT_FALSE(safety.PointSafe(under));
+  EXPECT_NE(safety.Violation(under).find("10.00 m under the ground"), std::string::npos) << safety.Violation(under);
+  EXPECT_TRUE(safety.PointSafe({0, -30, 5}));
+  EXPECT_FALSE(safety.PointSafe({0, -50, 2.5}));  // within the 3 m clearance of the ground triangles
+  EXPECT_FALSE(safety.SegmentSafe({0, -30, 5}, {0, -60, -10}));  // dives under the ground
+  EXPECT_TRUE(safety.SegmentSafe({0, -30, 5}, {0, -60, 5}));
+  // Without terrain in the mesh, the AGL rule alone keeps the drone up: 1.5 m over the wall's base.
+  const Mesh wall = MakeWall();
+  const RayCaster wall_caster(wall);
+  const planner::SafetyChecker wall_safety(wall_caster, flight, 3.0, {0, -30, 0});
+  EXPECT_FALSE(wall_safety.PointSafe({0, -5, 1.5}));
+  EXPECT_NE(wall_safety.Violation({0, -5, 1.5}).find("above the ground (minimum 2.00 m)"), std::string::npos);
+  EXPECT_TRUE(wall_safety.PointSafe({0, -5, 2.5}));
+}
+
 TEST(Safety, TransitionThroughTheModelDetoursAndKeepsTheClearance) {
   const Mesh mesh = MakeWall();
   const RayCaster caster(mesh);
