@@ -28,6 +28,7 @@ set(NOOK_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 add_subdirectory(core)
 add_subdirectory(evaluation)  # before planner: gap filling measures plans with it
 add_subdirectory(planner)
+add_subdirectory(preflight)  # the independent preflight of plans (nook check)
 add_subdirectory(renderer)
 add_subdirectory(ortho)
 add_subdirectory(apps)

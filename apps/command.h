@@ -39,5 +39,6 @@ Command MakeCompareCommand();
 Command MakeOrthoCommand();
 Command MakeTourCommand();
 Command MakeBaselineCommand();
+Command MakeCheckCommand();
 
 }  // namespace nook::cli

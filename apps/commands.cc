@@ -11,6 +11,7 @@ namespace nook::cli {
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       MakeValidateCommand(), MakeInfoCommand(),   MakeAssetCommand(),    MakePlanCommand(),
+      MakeCheckCommand(),
       MakeBaselineCommand(), MakeTourCommand(),   MakeRenderCommand(),   MakeEvaluateCommand(),
       MakeCompareCommand(),  MakeOrthoCommand(),  MakeRunCommand(),      MakeDemoCommand(),
       MakeVersionCommand(),
