@@ -13,7 +13,11 @@
 #include "core/json_reader.h"
 #include "core/logging.h"
 #include "core/mission.h"
+#include "core/mission_checks.h"
 #include "core/version.h"
+#if NOOK_HAVE_ORTHO
+#include "ortho/ortho.h"
+#endif
 
 namespace nook::cli {
 namespace fs = std::filesystem;
@@ -64,41 +68,24 @@ void RunCommandOrThrow(const std::vector<std::string>& args) {
   if (code != 0) throw Error(line + " exited with " + std::to_string(code));
 }
 
-// The mission's "run" section: options of `nook run` (README "Mission file"). The "ortho" section
-// belongs to `nook ortho`, which reads it itself.
+// The mission's "run" section (core/mission_checks.h ReadRunSpec, which ParseMission already
+// applied) and what the pipeline needs of its "ortho" section, which belongs to `nook ortho`.
 struct RunSettings {
-  int preview_width_px = 1368;
-  std::string backend = "auto";
-  std::string outputs = "color";
-  std::vector<std::string> ortho_views = {"dom", "facades"};
+  RunSpec run;
   bool ortho_gsd_given = false;    // ortho.gsd_m in the mission
   bool ortho_dodge_given = false;  // ortho.dodge in the mission
 };
 
+// Also checks, before any stage runs, what the ortho stage would refuse later: the `ortho` section
+// and the syntax of run.ortho_views, with the ortho module's own parsers.
 RunSettings ReadRunSettings(const Mission& mission) {
   RunSettings settings;
   const std::string file = mission.file.string();
-  if (!mission.run.is_null()) {
-    const JsonReader run(mission.run, file, "run");
-    run.ExpectOnlyKeys({"preview_width_px", "backend", "outputs", "ortho_views"});
-    settings.preview_width_px = run.Integer("preview_width_px", settings.preview_width_px);
-    if (settings.preview_width_px < 16) run.FailAt("preview_width_px", "must be at least 16");
-    settings.backend = run.String("backend", settings.backend);
-    if (settings.backend != "auto" && settings.backend != "egl" && settings.backend != "osmesa") {
-      run.FailAt("backend", "= \"" + settings.backend + "\": must be auto, egl or osmesa");
-    }
-    settings.outputs = run.String("outputs", settings.outputs);
-    if (run.Has("ortho_views")) {
-      const JsonReader views = run.Child("ortho_views");
-      views.ExpectArray();
-      settings.ortho_views.clear();
-      for (size_t i = 0; i < views.Size(); ++i) {
-        const json& view = views.value()[i];
-        if (!view.is_string()) views.Element(i).Fail("must be a string such as \"dom\" or \"facade:90\"");
-        settings.ortho_views.push_back(view.get<std::string>());
-      }
-    }
-  }
+  settings.run = ReadRunSpec(mission.run, file);
+#if NOOK_HAVE_ORTHO
+  ReadOrthoOptions(mission);
+  ReadRunOrthoViews(mission);
+#endif
   settings.ortho_gsd_given = mission.ortho.is_object() && mission.ortho.contains("gsd_m");
   settings.ortho_dodge_given = mission.ortho.is_object() && mission.ortho.contains("dodge");
   return settings;
@@ -175,11 +162,11 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
   runner.Run("plan", MissionWithout(mission, {"run", "ortho", "evaluation"}) + proxy, {plan_json},
              [&] { RunCommandOrThrow({"plan", mission_path, "--out", (out / "plan").string()}); });
 
-  const std::string render_width = options.full_size_previews ? "0" : std::to_string(settings.preview_width_px);
-  runner.Run("render", FileFingerprint(plan_json) + render_width + settings.backend + settings.outputs,
+  const std::string render_width = options.full_size_previews ? "0" : std::to_string(settings.run.preview_width_px);
+  runner.Run("render", FileFingerprint(plan_json) + render_width + settings.run.backend + settings.run.outputs,
              {out / "render" / "cameras.json"}, [&] {
                std::vector<std::string> args = {"render", plan_json.string(), "--out", (out / "render").string(),
-                                                "--backend", settings.backend, "--outputs", settings.outputs};
+                                                "--backend", settings.run.backend, "--outputs", settings.run.outputs};
                if (!options.full_size_previews) args.insert(args.end(), {"--width", render_width});
                RunCommandOrThrow(args);
              });
@@ -191,9 +178,9 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
   // The DOM and facades depend on the proxy, its placement and the ortho settings only (and on the
   // GSD, their default pixel size).
   json ortho_inputs = {mission.raw["proxy"], mission.raw.value("ortho", json()), mission.requirements.gsd_m,
-                       settings.ortho_views};
+                       settings.run.ortho_views};
   runner.Run("ortho", ortho_inputs.dump() + proxy, {out / "ortho"}, [&] {
-    for (const std::string& view : settings.ortho_views) {
+    for (const std::string& view : settings.run.ortho_views) {
       std::vector<std::string> args = {"ortho", mission_path, "--view", view, "--out", (out / "ortho").string()};
       // Defaults of a run: Wallis dodging, and a DOM/facade pixel of twice the photo GSD (the proxy's
       // textures rarely carry more), unless the mission's ortho section says otherwise.

@@ -11,6 +11,7 @@
 #include "core/file_util.h"
 #include "core/json_reader.h"
 #include "core/logging.h"
+#include "core/mission_checks.h"
 #include "core/progress.h"
 
 namespace nook {
@@ -116,46 +117,95 @@ OrthoOptions ReadOrthoOptions(const Mission& mission) {
   OrthoOptions options;
   options.gsd_m = mission.requirements.gsd_m;
   if (mission.ortho.is_null()) return options;
-  const JsonReader root(mission.ortho, mission.file.string(), "ortho");
+  const std::string file = mission.file.string();
+  const JsonReader root(mission.ortho, file, "ortho");
+  // The value parsers shared with the command line name the path but not the file.
+  auto with_file = [&](const auto& parse) {
+    try {
+      return parse();
+    } catch (const InputError& error) {
+      throw InputError(file + ": " + error.what());
+    }
+  };
   root.ExpectObject();
   root.ExpectOnlyKeys({"view", "gsd_m", "extent_m", "tile_px", "format", "compression", "jpeg_quality", "block_px",
                        "overviews", "grid_m", "scale_bar", "shading", "msaa_samples", "backend", "facade", "dodge"});
-  if (root.Has("view")) options.view = OrthoViewSpec::Parse(root.String("view"), root.PathOf("view"));
-  if (root.Has("gsd_m")) options.gsd_m = root.Positive("gsd_m");
+  if (root.Has("view")) {
+    options.view = with_file([&] { return OrthoViewSpec::Parse(root.String("view"), root.PathOf("view")); });
+  }
+  if (root.Has("gsd_m")) {
+    options.gsd_m = root.Positive("gsd_m");
+    if (options.gsd_m > 1.0) {
+      root.FailAt("gsd_m", "= " + ShortJson(mission.ortho["gsd_m"]) + ": must be in (0, 1] (metres per pixel)");
+    }
+  }
   if (root.Has("extent_m")) {
     const std::vector<double> e = root.NumberList("extent_m");
     if (e.size() != 4 || !(e[2] > e[0]) || !(e[3] > e[1])) root.FailAt("extent_m", "must be [x0, y0, x1, y1] with x1 > x0, y1 > y0");
+    if (options.view.kind == OrthoViewKind::kFacades) root.FailAt("extent_m", "not allowed with view \"facades\"");
     options.extent = PlaneExtent{e[0], e[1], e[2], e[3]};
   }
-  options.tile_px = root.Integer("tile_px", options.tile_px);
+  if (root.Has("tile_px")) {
+    root.InRange("tile_px", 16, 16384, false);
+    options.tile_px = root.Integer("tile_px");
+  }
   options.facade_format = root.String("format", options.facade_format);
-  if (root.Has("compression")) options.tiff.compression = ParseTiffCompression(root.String("compression"), root.PathOf("compression"));
-  options.tiff.jpeg_quality = root.Integer("jpeg_quality", options.tiff.jpeg_quality);
-  options.tiff.block_px = root.Integer("block_px", options.tiff.block_px);
+  if (options.facade_format != "png" && options.facade_format != "tif" && options.facade_format != "jpg") {
+    root.FailAt("format", "= \"" + options.facade_format + "\": must be png, tif or jpg");
+  }
+  if (root.Has("compression")) {
+    options.tiff.compression =
+        with_file([&] { return ParseTiffCompression(root.String("compression"), root.PathOf("compression")); });
+  }
+  if (root.Has("jpeg_quality")) {
+    root.InRange("jpeg_quality", 1, 100, false);
+    options.tiff.jpeg_quality = root.Integer("jpeg_quality");
+  }
+  if (root.Has("block_px")) {
+    root.InRange("block_px", 16, 4096, false);
+    options.tiff.block_px = root.Integer("block_px");
+    if (options.tiff.block_px % 16) root.FailAt("block_px", "= " + ShortJson(mission.ortho["block_px"]) + ": must be a multiple of 16");
+  }
   options.overviews = root.Bool("overviews", options.overviews);
-  options.grid_m = root.Number("grid_m", options.grid_m);
+  if (root.Has("grid_m")) options.grid_m = root.InRange("grid_m", 0, 1000, false);
   options.scale_bar = root.Bool("scale_bar", options.scale_bar);
   options.shading = root.Bool("shading", options.shading);
-  options.msaa_samples = root.Integer("msaa_samples", options.msaa_samples);
-  if (root.Has("backend")) options.backend = ParseRenderBackend(root.String("backend"));
+  if (root.Has("msaa_samples")) {
+    root.InRange("msaa_samples", 0, 16, false);
+    options.msaa_samples = root.Integer("msaa_samples");
+  }
+  if (root.Has("backend")) {
+    options.backend = with_file([&] {
+      try {
+        return ParseRenderBackend(root.String("backend"));
+      } catch (const InputError&) {
+        throw InputError(root.PathOf("backend") + " = " + ShortJson(mission.ortho["backend"]) +
+                         ": must be auto, egl or osmesa");
+      }
+    });
+  }
   if (root.Has("facade")) {
     const JsonReader f = root.Child("facade");
     f.ExpectOnlyKeys({"margin_m", "depth_m", "min_area_m2", "max_planes", "max_tilt_deg", "merge_distance_m"});
-    options.facade_margin_m = f.Number("margin_m", options.facade_margin_m);
-    options.facade_depth_m = f.Number("depth_m", options.facade_depth_m);
-    options.facades.min_area_m2 = f.Number("min_area_m2", options.facades.min_area_m2);
-    options.facades.max_planes = f.Integer("max_planes", options.facades.max_planes);
+    if (f.Has("margin_m")) options.facade_margin_m = f.InRange("margin_m", 0, 1000, false);
+    if (f.Has("depth_m")) {
+      options.facade_depth_m = f.Positive("depth_m");
+      if (options.facade_depth_m > 1e4) f.FailAt("depth_m", "= " + ShortJson(f.value()["depth_m"]) + ": must be in (0, 10000]");
+    }
+    if (f.Has("min_area_m2")) options.facades.min_area_m2 = f.InRange("min_area_m2", 0, 1e6, false);
+    if (f.Has("max_planes")) {
+      f.InRange("max_planes", 1, 1000, false);
+      options.facades.max_planes = f.Integer("max_planes");
+    }
     if (f.Has("max_tilt_deg")) options.facades.max_tilt_deg = f.InRange("max_tilt_deg", 0, 45, false);
     if (f.Has("merge_distance_m")) options.facades.merge_distance_m = f.InRange("merge_distance_m", 0, 20, false);
-    if (options.facades.min_area_m2 < 0) f.FailAt("min_area_m2", "must be >= 0");
-    if (options.facades.max_planes < 1) f.FailAt("max_planes", "must be >= 1");
   }
   if (root.Has("dodge")) {
     const JsonReader d = root.Child("dodge");
     d.ExpectOnlyKeys({"method", "target_mean", "target_std", "brightness", "contrast", "window_px", "max_gain",
                       "mask_sigma_px", "balance"});
     DodgeOptions& o = options.dodge;
-    if (d.Has("method")) o.method = ParseDodgeMethod(d.String("method"), d.PathOf("method"));
+    if (d.Has("method")) o.method = with_file([&] { return ParseDodgeMethod(d.String("method"), d.PathOf("method")); });
     o.target_mean = d.Number("target_mean", o.target_mean);
     o.target_std = d.Number("target_std", o.target_std);
     o.brightness = d.Number("brightness", o.brightness);
@@ -167,10 +217,24 @@ OrthoOptions ReadOrthoOptions(const Mission& mission) {
     try {
       o.Validate();
     } catch (const InputError& error) {
-      throw InputError(mission.file.string() + ": ortho." + error.what());
+      throw InputError(file + ": ortho." + error.what());
     }
   }
   return options;
+}
+
+std::vector<OrthoViewSpec> ReadRunOrthoViews(const Mission& mission) {
+  const std::string file = mission.file.string();
+  const RunSpec run = ReadRunSpec(mission.run, file);
+  std::vector<OrthoViewSpec> views;
+  for (size_t i = 0; i < run.ortho_views.size(); ++i) {
+    try {
+      views.push_back(OrthoViewSpec::Parse(run.ortho_views[i], "run.ortho_views[" + std::to_string(i) + "]"));
+    } catch (const InputError& error) {
+      throw InputError(file + ": " + error.what());
+    }
+  }
+  return views;
 }
 
 std::vector<OrthoGrid> MakeOrthoGrids(const Mesh& mesh, const Eigen::Vector3d& offset_m, const OrthoOptions& options) {

@@ -49,6 +49,9 @@ struct OrthoOptions {
 // Options from the mission: the `ortho` section (keys in docs/ortho.md, validated with JSON
 // paths like "ortho.dodge.contrast") over the defaults; gsd_m defaults to requirements.gsd_m.
 OrthoOptions ReadOrthoOptions(const Mission& mission);
+// The views `nook run` makes: the mission's run.ortho_views (core/mission_checks.h RunSpec), parsed
+// with OrthoViewSpec::Parse; errors name "run.ortho_views[i]" and the file.
+std::vector<OrthoViewSpec> ReadRunOrthoViews(const Mission& mission);
 
 // One written image.
 struct OrthoImageResult {

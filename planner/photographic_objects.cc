@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/mesh_io.h"
+#include "core/orientation.h"
 #include "core/pose.h"
 #include "planner/extraction.h"
 #include "planner/geometry2d.h"
@@ -52,10 +53,16 @@ Snap SnapToSurface(const Mission& mission, const PhotographicObjectSpec& object,
     message << "= " << Format(point) << ": no proxy surface within " << options.snap_tolerance_m << " m" << what;
     FailObject(mission, object, key, message.str());
   }
+  // The face's front side is outside: LoadMesh turned round the faces wound inwards
+  // (core/orientation.h). A point given a few centimetres behind a wall, inside the solid, is still
+  // photographed from the outside. Only a face open on both sides (a free-standing wall, a sheet)
+  // leaves the side to the user: the side the point was given on, when clearly off the surface.
   Eigen::Vector3d normal = mesh.FaceNormal(nearest.triangle);
-  // A point given in front of the surface shows which side is outside, whatever the winding.
-  const Eigen::Vector3d offset = point - nearest.point_m;
-  if (offset.norm() > 1e-3 && offset.dot(normal) < 0) normal = -normal;
+  constexpr double kSideToleranceM = 0.01;
+  if ((point - nearest.point_m).dot(normal) < -kSideToleranceM &&
+      OpenSpaceProbe(caster).Open(nearest.point_m, -normal)) {
+    normal = -normal;
+  }
   return {nearest.point_m, normal};
 }
 

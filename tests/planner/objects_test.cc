@@ -76,6 +76,22 @@ TEST_F(ObjectsTest, LineObjectGivesOneStripAlongIt) {
   for (const Viewpoint& v : plan.strips[0].viewpoints) EXPECT_NEAR(v.position_m.y(), -18.24, 1e-6);
 }
 
+TEST_F(ObjectsTest, LineEndsBehindTheSurfaceArePlannedFromOutside) {
+  // Both ends 3 cm inside the front wall (y = 0, outward -Y): snapped to the wall, photographed
+  // along its outward normal, not from behind (where the box blocks every line of sight).
+  const Plan plan =
+      PlanObjects(json::array({{{"type", "line"}, {"from_m", {2, 0.03, 10}}, {"to_m", {38, 0.03, 10}}}}), "line_behind");
+  ASSERT_EQ(plan.strips.size(), 1u);
+  EXPECT_EQ(plan.strips[0].kind, "line");
+  EXPECT_EQ(plan.strips[0].viewpoints.size(), 5u);  // as for the line on the surface: none dropped
+  for (const Viewpoint& v : plan.strips[0].viewpoints) {
+    EXPECT_NEAR(v.position_m.y(), -18.24, 1e-6);  // the stand-off in front of the wall
+    EXPECT_NEAR(v.target_m.y(), 0, 1e-6);          // on the surface
+    EXPECT_NEAR(v.heading_deg, 0, 1e-6);           // looking north, at the wall
+    EXPECT_NEAR(v.pitch_deg, 0, 1e-6);
+  }
+}
+
 TEST_F(ObjectsTest, ConvergentOffsetsRotateAboutTheSurfacePoint) {
   const Plan plan = PlanObjects(
       json::array({{{"type", "plane"},
