@@ -6,12 +6,13 @@ endif()
 
 file(GLOB NOOK_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/command*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/cli_util.cc ${CMAKE_CURRENT_SOURCE_DIR}/pipeline.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/plan_writer.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/run_report.cc)
 add_library(nook_cli STATIC ${NOOK_CLI_SOURCES})
 target_include_directories(nook_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nook_cli PUBLIC nook::core CLI11::CLI11 PRIVATE nook_procedural nook::opencv)
 target_compile_definitions(nook_cli PRIVATE NOOK_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
-foreach(module planner renderer evaluation ortho)
+foreach(module planner preflight renderer evaluation ortho)
   if(TARGET nook_${module})
     target_link_libraries(nook_cli PUBLIC nook::${module})
     string(TOUPPER ${module} upper)

@@ -7,6 +7,8 @@
 
 #include "apps/cli_util.h"
 #include "apps/command.h"
+#include "apps/plan_writer.h"
+#include "core/mission_checks.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/logging.h"
@@ -21,17 +23,6 @@
 
 namespace nook::cli {
 namespace {
-
-// Builds the path, writes plan.json and the exports; returns the summary.
-planner::PathSummary Finish(const Mission& mission, const RayCaster& caster, Plan* plan,
-                            const std::filesystem::path& dir) {
-  const planner::PathSummary summary = planner::BuildFlightPath(mission, caster, plan);
-  CreateDirectories(dir);
-  WritePlan(*plan, dir / "plan.json");
-  const planner::ExportSummary exports = planner::WriteFlightExports(*plan, mission, dir);
-  if (!exports.message.empty()) NOOK_LOG(kWarning) << exports.message;
-  return summary;
-}
 
 void PrintRow(const char* name, const Plan& plan) {
   const auto& s = plan.stats;
@@ -57,22 +48,23 @@ Command MakeBaselineCommand() {
             if (!ParseArguments(app, args)) return 0;
             const Mission mission = LoadMission(mission_path);
             const Mesh mesh = LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
+            CheckMissionOrThrow(mission, mesh);
             const RayCaster caster(mesh);
             const std::filesystem::path out(out_dir);
             if (kind != "all") {
               Plan plan = planner::MakeBaselinePlan(planner::ParseBaselineKind(kind), mission, mesh, caster);
-              const planner::PathSummary summary = Finish(mission, caster, &plan, out);
-              std::printf("%s: %s\n", (out / "plan.json").c_str(), summary.message.c_str());
-              return summary.ok ? 0 : 1;
+              const PlanOutcome outcome = FinishPlan(mission, mesh, caster, &plan, out);
+              std::printf("%s: %s\n", (out / "plan.json").c_str(), outcome.path.message.c_str());
+              return outcome.exit_code;
             }
             std::printf("| plan           | photos | length m  | climb m | alt. chg. | time min | energy Wh | sorties |\n"
                         "|----------------|--------|-----------|---------|-----------|----------|-----------|---------|\n");
             Plan nook_plan = planner::PlanMission(mission, mesh, caster);
-            Finish(mission, caster, &nook_plan, out / "nook");
+            FinishPlan(mission, mesh, caster, &nook_plan, out / "nook");
             PrintRow("nook", nook_plan);
             for (const char* name : {"orbit", "structure-scan", "oblique-grid"}) {
               Plan plan = planner::MakeBaselinePlan(planner::ParseBaselineKind(name), mission, mesh, caster);
-              Finish(mission, caster, &plan, out / name);
+              FinishPlan(mission, mesh, caster, &plan, out / name);
               PrintRow(name, plan);
             }
             return 0;

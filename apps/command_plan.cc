@@ -7,6 +7,8 @@
 
 #include "apps/cli_util.h"
 #include "apps/command.h"
+#include "apps/plan_writer.h"
+#include "core/mission_checks.h"
 #include "core/file_util.h"
 #include "core/logging.h"
 #include "core/mesh_io.h"
@@ -14,7 +16,6 @@
 #include "core/plan.h"
 #include "core/progress.h"
 #include "core/ray_caster.h"
-#include "planner/exports.h"
 #include "planner/flight_path.h"
 #include "planner/planner.h"
 
@@ -40,18 +41,16 @@ Command MakePlanCommand() {
             const auto start = std::chrono::steady_clock::now();
             const Mission mission = LoadMission(mission_path);
             const Mesh mesh = LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
+            CheckMissionOrThrow(mission, mesh);
             const RayCaster caster(mesh);
             Plan plan;
             {
               ProgressReporter progress("objects planned", static_cast<int64_t>(mission.objects.size()));
               plan = planner::PlanMission(mission, mesh, caster, options, &progress);
             }
-            const planner::PathSummary path = planner::BuildFlightPath(mission, caster, &plan);
-            CreateDirectories(out_dir);
+            const PlanOutcome outcome = FinishPlan(mission, mesh, caster, &plan, out_dir);
+            const planner::PathSummary& path = outcome.path;
             const std::filesystem::path plan_path = std::filesystem::path(out_dir) / "plan.json";
-            WritePlan(plan, plan_path);
-            const planner::ExportSummary exports = planner::WriteFlightExports(plan, mission, out_dir);
-            if (!exports.message.empty()) NOOK_LOG(kWarning) << exports.message;
             const double seconds =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
@@ -66,11 +65,8 @@ Command MakePlanCommand() {
                           object.value("type", std::string()).c_str(), object.value("strips", 0),
                           object.value("viewpoints", 0), object.value("name", std::string()).c_str());
             }
-            if (!path.ok) {
-              std::fprintf(stderr, "nook plan: no strip can be flown safely: %s\n", path.message.c_str());
-              return 1;
-            }
-            return 0;
+            if (!path.ok) std::fprintf(stderr, "nook plan: no strip can be flown safely: %s\n", path.message.c_str());
+            return outcome.exit_code;
           }};
 }
 

@@ -121,6 +121,16 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
   row("energy (Wh)", Number(At(plan, "stats.energy_wh"), "%.1f"));
   const json sorties = At(plan, "stats.sorties");
   row("sorties", sorties.is_array() ? std::to_string(sorties.size()) : "-");
+  const json sites = At(plan, "stats.takeoff_sites");
+  row("take-off sites", sites.is_array() ? std::to_string(sites.size()) : "-");
+  const json feasible = At(plan, "stats.feasible");
+  row("flyable", feasible.is_boolean() ? (feasible.get<bool>() ? "yes" : "NO: a sortie breaks the battery or waypoint limit") : "-");
+  const json georeference = At(plan, "stats.georeference");
+  if (georeference.is_object()) {
+    const json accuracy = georeference.value("horizontal_accuracy_m", json());
+    row("geo-reference", georeference.value("horizontal_operation", std::string("-")) + ", accuracy " +
+                             (accuracy.is_number() ? Number(accuracy, "%.2f") + " m" : std::string("unknown")));
+  }
   row("coverage at target GSD", Number(At(coverage, "coverage.fraction"), "%.1f %%", 100));
   row("target area (m²)", Number(At(coverage, "coverage.target_area_m2"), "%.1f"));
   row("GSD p50 (mm)", Number(At(coverage, "gsd_m.p50"), "%.2f", 1000));
