@@ -13,6 +13,20 @@
 
 namespace nook::cli {
 
+namespace {
+
+// The first lines of a list on stderr, then how many more and where they all are: a pilot reads
+// the first few, a district can have hundreds.
+void PrintSome(const char* label, const std::vector<std::string>& lines, const std::string& where) {
+  constexpr size_t kShown = 8;
+  for (size_t i = 0; i < lines.size() && i < kShown; ++i) std::fprintf(stderr, "%s: %s\n", label, lines[i].c_str());
+  if (lines.size() > kShown) {
+    std::fprintf(stderr, "%s: ... and %zu more (%s)\n", label, lines.size() - kShown, where.c_str());
+  }
+}
+
+}  // namespace
+
 void CheckMissionOrThrow(const Mission& mission, const Mesh& mesh) {
   const MissionChecks checks = CheckMissionAgainstModel(mission, mesh);
   for (const std::string& warning : checks.warnings) NOOK_LOG(kWarning) << warning;
@@ -32,9 +46,7 @@ PlanOutcome FinishPlan(const Mission& mission, const Mesh& mesh, const RayCaster
   if (!mission.proxy.crs.empty()) plan->stats["georeference"] = Georeference(mission.proxy.crs, mission.proxy.offset_m).Report();
   CreateDirectories(dir);
   WritePlan(*plan, plan_path);
-  for (const std::string& reason : outcome.path.infeasible) {
-    std::fprintf(stderr, "infeasible: %s\n", reason.c_str());
-  }
+  PrintSome("infeasible", outcome.path.infeasible, "plan.json stats.infeasible lists them");
   if (!outcome.path.ok) {
     outcome.exit_code = 1;
     return outcome;
@@ -44,8 +56,8 @@ PlanOutcome FinishPlan(const Mission& mission, const Mesh& mesh, const RayCaster
   for (const preflight::Violation& v : report.violations) {
     if (v.rule == preflight::kRuleFeasible) continue;  // said above, sortie by sortie
     outcome.violations.push_back(v.rule + ": " + v.message);
-    std::fprintf(stderr, "preflight %s\n", outcome.violations.back().c_str());
   }
+  PrintSome("preflight", outcome.violations, "nook check " + plan_path.string() + " lists them");
   for (const std::string& warning : report.warnings) NOOK_LOG(kWarning) << "preflight: " << warning;
   NOOK_LOG(kInfo) << report.BriefReport();
   if (!outcome.path.feasible || !outcome.violations.empty()) {

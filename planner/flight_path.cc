@@ -366,13 +366,8 @@ void FlySite(const Mission& mission, const RayCaster& caster, const GroundModel&
       const PathStats stats = ComputePathStats(candidate, 0, candidate.size() - 1, flight, options.energy);
       const bool fits = stats.time_s <= usable_s && stats.waypoints <= max_waypoints;
       if (fits || legs.empty()) {
-        if (!fits) {
-          const std::string message = "strip " + strip.id + " alone needs " + Fixed1(stats.time_s / 60.0) +
-                                      " min and " + std::to_string(stats.waypoints) +
-                                      " waypoints in one sortie, more than the battery or waypoint limit allows";
-          plan->warnings.push_back({strip.object, message});
-          NOOK_LOG(kWarning) << message;
-        }
+        // A strip that alone does not fit still gets its sortie: the plan is then infeasible
+        // (step 9), which names the sortie and its strip.
         legs = std::move(trial);
         current = std::move(candidate);
         previous_exit = entry ^ 1;
@@ -472,8 +467,11 @@ PathSummary BuildFlightPath(const Mission& mission, const RayCaster& caster, Pla
                                                      : std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < summary.sorties.size(); ++i) {
     const PathStats& stats = summary.sorties[i].stats;
-    const std::string name = "sortie " + std::to_string(i + 1) + " (take-off site " +
-                             std::to_string(summary.sorties[i].site + 1) + ")";
+    const Sortie& sortie = summary.sorties[i];
+    const std::string strips = sortie.strips.size() == 1 ? ", strip " + sortie.strips.front()
+                                                         : ", " + std::to_string(sortie.strips.size()) + " strips";
+    const std::string name = "sortie " + std::to_string(i + 1) + " (take-off site " + std::to_string(sortie.site + 1) +
+                             strips + ")";
     const double needed_s = stats.time_s + options.takeoff_landing_allowance_s;
     if (needed_s > usable_s) {
       summary.infeasible.push_back(name + ": " + Fixed1(needed_s / 60.0) + " min of flight with take-off and landing, the battery gives " +

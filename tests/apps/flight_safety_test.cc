@@ -154,5 +154,36 @@ TEST_P(RealFlightSafety, PlanPassesTheIndependentChecks) {
 INSTANTIATE_TEST_SUITE_P(SharedData, RealFlightSafety, ::testing::ValuesIn(Cases()),
                          [](const ::testing::TestParamInfo<RealCase>& info) { return info.param.name; });
 
+// A take-off 450 m from the bundled tower with a 2-minute battery: no sortie can be flown. nook
+// plan says so sortie by sortie, keeps plan.json (marked infeasible) for a look, writes no
+// flight-controller file, and exits 2; nook check agrees.
+TEST(ImpossibleMission, ExitsNonZeroNamingTheSortieAndWritesNoExport) {
+  const fs::path asset = testing::AssetsDir() / "tower" / "mission.json";
+  if (!fs::exists(asset)) GTEST_SKIP() << "no bundled tower under " << asset;
+  json mission = json::parse(ReadFile(asset));
+  mission["proxy"]["path"] = (asset.parent_path() / mission["proxy"]["path"].get<std::string>()).string();
+  mission["flight"]["takeoff_m"] = {0, -450, 0};
+  mission["flight"]["battery_minutes"] = 2;
+  const fs::path dir = testing::MakeTempDir("impossible_mission");
+  WriteFileAtomically(dir / "mission.json", mission.dump(2));
+  std::string output;
+  const std::string nook = testing::NookBinary().string();
+  EXPECT_EQ(testing::RunCommand(nook + " plan " + (dir / "mission.json").string() + " --out " + (dir / "plan").string() +
+                                    " --quiet --no-gap-filling", &output), 2) << output;
+  EXPECT_NE(output.find("infeasible: sortie 1 (take-off site 1, strip "), std::string::npos) << output;
+  EXPECT_NE(output.find("infeasible: ... and "), std::string::npos) << output;  // 8 shown, the rest counted
+  EXPECT_NE(output.find("min of flight with take-off and landing, the battery gives 1.5 min (2.0 min less the 25.0 % "
+                        "reserve)"), std::string::npos) << output;
+  EXPECT_NE(output.find("no flight-controller file written"), std::string::npos) << output;
+  ASSERT_TRUE(fs::exists(dir / "plan" / "plan.json"));
+  EXPECT_FALSE(fs::exists(dir / "plan" / "mission.kmz"));
+  EXPECT_FALSE(fs::exists(dir / "plan" / "mission_1.kmz"));
+  EXPECT_FALSE(fs::exists(dir / "plan" / "litchi.csv"));
+  const Plan plan = ReadPlan(dir / "plan" / "plan.json");
+  EXPECT_EQ(plan.stats.at("feasible"), false);
+  EXPECT_NE(testing::RunCommand(nook + " check " + (dir / "plan" / "plan.json").string(), &output), 0) << output;
+  EXPECT_NE(output.find("battery"), std::string::npos) << output;
+}
+
 }  // namespace
 }  // namespace nook

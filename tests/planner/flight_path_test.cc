@@ -207,7 +207,7 @@ TEST(FlightPath, SortieLongerThanTheBatteryMakesThePlanInfeasible) {
   ASSERT_TRUE(summary.ok);
   EXPECT_FALSE(summary.feasible);
   ASSERT_EQ(summary.infeasible.size(), 1u);
-  EXPECT_NE(summary.infeasible[0].find("sortie 1 (take-off site 1): "), std::string::npos) << summary.infeasible[0];
+  EXPECT_NE(summary.infeasible[0].find("sortie 1 (take-off site 1, strip far): "), std::string::npos) << summary.infeasible[0];
   EXPECT_NE(summary.infeasible[0].find("the battery gives 2.2 min (3.0 min less the 25.0 % reserve)"),
             std::string::npos) << summary.infeasible[0];
   EXPECT_EQ(plan.stats["feasible"], false);
