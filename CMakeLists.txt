@@ -14,6 +14,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(NOOK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NOOK_BUILD_BENCHMARKS "Build the benchmarks in bench/" OFF)
+option(NOOK_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
 # -Wno-restrict: GCC 12 false positive in std::string concatenation (GCC bug 105329).
 add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers -Wno-restrict)
@@ -39,4 +40,7 @@ if(NOOK_BUILD_TESTS)
 endif()
 if(NOOK_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(NOOK_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()

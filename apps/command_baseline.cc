@@ -47,7 +47,7 @@ Command MakeBaselineCommand() {
             AddLogOptions(app);
             if (!ParseArguments(app, args)) return 0;
             const Mission mission = LoadMission(mission_path);
-            const Mesh mesh = LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
+            const Mesh mesh = LoadMesh(mission.proxy.path, mission.proxy.LoadOptions());
             CheckMissionOrThrow(mission, mesh);
             const RayCaster caster(mesh);
             const std::filesystem::path out(out_dir);

@@ -28,7 +28,7 @@ Command MakeCheckCommand() {
             const Plan plan = ReadPlan(plan_path);
             std::string mission_problem;
             const Mission mission = preflight::MissionFromPlan(plan, &mission_problem);
-            const Mesh mesh = LoadMesh(plan.proxy.path, {plan.proxy.up, plan.proxy.unit_scale});
+            const Mesh mesh = LoadMesh(plan.proxy.path, plan.proxy.LoadOptions());
             const RayCaster caster(mesh);
             preflight::PreflightReport report = preflight::CheckPlan(plan, mission, mesh, caster);
             if (!mission_problem.empty()) {

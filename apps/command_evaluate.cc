@@ -101,7 +101,7 @@ Command MakeEvaluateCommand() {
             options.Validate();
 
             const auto start = std::chrono::steady_clock::now();
-            const Mesh mesh = LoadMesh(plan.proxy.path, {plan.proxy.up, plan.proxy.unit_scale});
+            const Mesh mesh = LoadMesh(plan.proxy.path, plan.proxy.LoadOptions());
             const evaluation::EvaluateOptions resolved = evaluation::ResolveOptions(plan, options);
             evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, resolved.spec.samples_per_m2);
             evaluation::ObservationLog log;

@@ -76,7 +76,7 @@ Command MakeOrthoCommand() {
             if (!backend.empty()) options.backend = ParseRenderBackend(backend);
             options.Validate();  // before loading the proxy
 
-            const Mesh mesh = LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
+            const Mesh mesh = LoadMesh(mission.proxy.path, mission.proxy.LoadOptions());
             const OrthoSummary summary = RunOrtho(mission, mesh, options);
             for (const OrthoImageResult& image : summary.images) {
               std::printf("%s: %d x %d px at %.4g m, block-mean std %.2f -> %.2f -> %s\n", image.name.c_str(),

@@ -18,6 +18,9 @@
 #include "core/ray_caster.h"
 #include "planner/flight_path.h"
 #include "planner/planner.h"
+#if NOOK_HAVE_ORTHO
+#include "ortho/ortho.h"
+#endif
 
 namespace nook::cli {
 
@@ -40,7 +43,13 @@ Command MakePlanCommand() {
 
             const auto start = std::chrono::steady_clock::now();
             const Mission mission = LoadMission(mission_path);
-            const Mesh mesh = LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
+#if NOOK_HAVE_ORTHO
+            // As `nook validate` does: a plan whose later ortho stage would refuse the mission is
+            // not started.
+            ReadOrthoOptions(mission);
+            ReadRunOrthoViews(mission);
+#endif
+            const Mesh mesh = LoadMesh(mission.proxy.path, mission.proxy.LoadOptions());
             CheckMissionOrThrow(mission, mesh);
             const RayCaster caster(mesh);
             Plan plan;

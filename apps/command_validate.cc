@@ -31,7 +31,7 @@ Command MakeValidateCommand() {
             ReadOrthoOptions(mission);
             ReadRunOrthoViews(mission);
 #endif
-            const Mesh mesh = LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
+            const Mesh mesh = LoadMesh(mission.proxy.path, mission.proxy.LoadOptions());
             const MissionChecks checks = CheckMissionAgainstModel(mission, mesh);
             for (const std::string& warning : checks.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
             for (const std::string& error : checks.errors) {

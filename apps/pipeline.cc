@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <vector>
 #include <cstdio>
 #include <fstream>
+#include <set>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "apps/command.h"
@@ -45,9 +48,70 @@ std::string Hex(uint64_t value) {
   return buffer;
 }
 
+// Streamed, so a multi-GB dom.tif is hashed without being held in memory.
+uint64_t StreamFnv1a(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> buffer(1 << 20);
+  uint64_t hash = 1469598103934665603ull;
+  while (in) {
+    in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+    hash = Fnv1a(std::string(buffer.data(), static_cast<size_t>(in.gcount())), hash);
+  }
+  return hash;
+}
+
 std::string FileFingerprint(const fs::path& path) {
   if (!fs::exists(path)) return "missing:" + path.string();
-  return Hex(Fnv1a(ReadFile(path)));
+  return Hex(StreamFnv1a(path));
+}
+
+// "<path> <size> <hash>" per output file (folders: every regular file in them, sorted; the
+// stamps' own .nook folder and the report's *_preview.jpg beside the TIFFs left out), so a
+// truncated or edited output runs its stage again.
+std::string OutputsFingerprint(const std::vector<fs::path>& outputs) {
+  std::string text;
+  for (const fs::path& output : outputs) {
+    std::vector<fs::path> files;
+    std::error_code error;
+    if (fs::is_directory(output, error)) {
+      for (const auto& entry : fs::recursive_directory_iterator(output, error)) {
+        const std::string name = entry.path().filename().string();
+        if (entry.is_regular_file(error) && entry.path().string().find("/.nook/") == std::string::npos &&
+            name.find("_preview.") == std::string::npos) {
+          files.push_back(entry.path());
+        }
+      }
+      std::sort(files.begin(), files.end());
+    } else {
+      files.push_back(output);
+    }
+    for (const fs::path& file : files) {
+      if (!fs::is_regular_file(file, error)) {
+        text += "missing " + file.string() + "\n";
+        continue;
+      }
+      text += file.string() + " " + std::to_string(fs::file_size(file, error)) + " " + FileFingerprint(file) + "\n";
+    }
+  }
+  return text;
+}
+
+// Removes every output file whose "<path> <size> <hash>" line is not in the stamp the stage last
+// wrote (truncated, edited), so a resumable stage (render reuses images on disk) writes it anew.
+void RemoveChangedOutputs(const std::string& stamp, const std::vector<fs::path>& outputs) {
+  std::set<std::string> recorded;
+  std::istringstream lines(stamp);
+  for (std::string line; std::getline(lines, line);) recorded.insert(line);
+  std::istringstream current(OutputsFingerprint(outputs));
+  for (std::string line; std::getline(current, line);) {
+    if (recorded.count(line) || line.rfind("missing ", 0) == 0) continue;
+    const size_t hash = line.rfind(' '), size = hash == std::string::npos ? hash : line.rfind(' ', hash - 1);
+    if (size == std::string::npos) continue;
+    const fs::path file = line.substr(0, size);
+    NOOK_LOG(kInfo) << file.string() << " changed since its stage wrote it; written again";
+    std::error_code error;
+    fs::remove(file, error);
+  }
 }
 
 const Command* FindCommand(const std::string& name) {
@@ -107,7 +171,8 @@ struct StageRunner {
            std::find(options.stages.begin(), options.stages.end(), stage) != options.stages.end();
   }
 
-  // Runs `body` unless the stamp matches `fingerprint` and every output exists.
+  // Runs `body` unless the stamp matches `fingerprint` and every output exists with the size and
+  // hash the stamp recorded when the stage wrote it.
   void Run(const std::string& stage, const std::string& fingerprint, const std::vector<fs::path>& outputs,
            const std::function<void()>& body) {
     StageResult result;
@@ -121,20 +186,22 @@ struct StageRunner {
     const std::string stamp_text = std::string("nook ") + Version() + "\n" + fingerprint + "\n";
     const bool outputs_exist =
         std::all_of(outputs.begin(), outputs.end(), [](const fs::path& p) { return fs::exists(p); });
-    if (!options.force && outputs_exist && fs::exists(stamp) && ReadFile(stamp) == stamp_text) {
+    if (!options.force && outputs_exist && fs::is_regular_file(stamp) &&
+        ReadFile(stamp) == stamp_text + OutputsFingerprint(outputs)) {
       result.skipped = true;
       result.note = "inputs unchanged";
       NOOK_LOG(kInfo) << "stage " << stage << ": inputs unchanged, skipped";
       summary->stages.push_back(result);
       return;
     }
+    if (!options.force && fs::is_regular_file(stamp)) RemoveChangedOutputs(ReadFile(stamp), outputs);
     NOOK_LOG(kInfo) << "stage " << stage << " ...";
     const auto start = std::chrono::steady_clock::now();
     fs::remove(stamp);  // a failed stage must run again next time
     body();
     result.ran = true;
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    WriteFileAtomically(stamp, stamp_text);
+    WriteFileAtomically(stamp, stamp_text + OutputsFingerprint(outputs));
     NOOK_LOG(kInfo) << "stage " << stage << " done in " << result.seconds << " s";
     summary->stages.push_back(result);
   }
@@ -164,7 +231,7 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
 
   const std::string render_width = options.full_size_previews ? "0" : std::to_string(settings.run.preview_width_px);
   runner.Run("render", FileFingerprint(plan_json) + render_width + settings.run.backend + settings.run.outputs,
-             {out / "render" / "cameras.json"}, [&] {
+             {out / "render"}, [&] {  // every image: a truncated JPEG runs the stage again
                std::vector<std::string> args = {"render", plan_json.string(), "--out", (out / "render").string(),
                                                 "--backend", settings.run.backend, "--outputs", settings.run.outputs};
                if (!options.full_size_previews) args.insert(args.end(), {"--width", render_width});
@@ -183,10 +250,13 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
     for (const std::string& view : settings.run.ortho_views) {
       std::vector<std::string> args = {"ortho", mission_path, "--view", view, "--out", (out / "ortho").string()};
       // Defaults of a run: Wallis dodging, and a DOM/facade pixel of twice the photo GSD (the proxy's
-      // textures rarely carry more), unless the mission's ortho section says otherwise.
+      // textures rarely carry more), with no floor: a 1 mm statue mission gets a 2 mm DOM. The
+      // mission's ortho section overrides both; the sidecars record what was used.
       if (!settings.ortho_dodge_given) args.insert(args.end(), {"--dodge", "wallis"});
       if (!settings.ortho_gsd_given) {
-        args.insert(args.end(), {"--gsd", std::to_string(std::max(0.005, 2 * mission.requirements.gsd_m))});
+        char gsd[32];
+        std::snprintf(gsd, sizeof gsd, "%.17g", 2 * mission.requirements.gsd_m);
+        args.insert(args.end(), {"--gsd", gsd});
       }
       RunCommandOrThrow(args);
     }

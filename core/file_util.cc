@@ -46,12 +46,39 @@ void WriteFileAtomically(const fs::path& path, std::string_view contents) {
   });
 }
 
-std::string ReadFile(const fs::path& path) {
+void CheckRegularFile(const fs::path& path, const std::string& what, std::uintmax_t max_bytes) {
+  if (path.native().find('\0') != std::string::npos) {
+    throw InputError(path.string() + ": " + what + " name contains a NUL character");
+  }
+  std::error_code error;
+  const fs::file_status status = fs::status(path, error);
+  if (error || status.type() == fs::file_type::not_found) throw InputError(path.string() + ": " + what + " not found");
+  if (status.type() != fs::file_type::regular) {
+    const char* kind = status.type() == fs::file_type::directory ? "a directory"
+                       : status.type() == fs::file_type::fifo    ? "a FIFO"
+                       : status.type() == fs::file_type::character || status.type() == fs::file_type::block
+                           ? "a device"
+                       : status.type() == fs::file_type::socket ? "a socket"
+                                                                 : "something else";
+    throw InputError(path.string() + ": " + what + " is " + kind + ", not a regular file (only regular files are read)");
+  }
+  const std::uintmax_t size = fs::file_size(path, error);
+  if (error) throw InputError(path.string() + ": " + what + " cannot be read: " + error.message());
+  if (size > max_bytes) {
+    throw InputError(path.string() + ": " + what + " is " + std::to_string(size) + " bytes; at most " +
+                     std::to_string(max_bytes) + " are read");
+  }
+}
+
+std::string ReadFile(const fs::path& path, std::uintmax_t max_bytes) {
+  CheckRegularFile(path, "file", max_bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open file for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
+  std::string contents;
+  contents.resize(static_cast<size_t>(fs::file_size(path)));
+  in.read(contents.data(), static_cast<std::streamsize>(contents.size()));
+  contents.resize(static_cast<size_t>(in.gcount()));  // a file that shrank meanwhile
+  return contents;
 }
 
 void CreateDirectories(const fs::path& dir) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/limits.h"
 
 namespace nook {
 using nlohmann::json;
@@ -127,6 +128,19 @@ double JsonReader::AsNumber(const json& value, const std::string& path) const {
   }
   const double number = value.get<double>();
   if (!std::isfinite(number)) throw InputError(file_ + ": " + path + ": must be a finite number");
+  // A key ending in _m is a length or coordinate in metres (core/limits.h).
+  std::string key = path;
+  while (!key.empty() && key.back() == ']') key.erase(key.rfind('['));
+  key = key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1);
+  if (key.size() > 2 && key.compare(key.size() - 2, 2, "_m") == 0) {
+    const double limit = key == "offset_m" ? kMaxCrsCoordinateM : kMaxCoordinateM;
+    if (std::abs(number) > limit) {
+      std::ostringstream message;
+      message << file_ << ": " << path << " = " << ShortJson(value) << ": must be within +-" << limit
+              << " m (a length or coordinate in metres; docs/limits.md)";
+      throw InputError(message.str());
+    }
+  }
   return number;
 }
 
@@ -168,6 +182,9 @@ std::string JsonReader::String(const std::string& key) const {
   const json& value = Child(key).value();
   if (!value.is_string()) {
     FailAt(key, "= " + ShortJson(value) + ": must be a string, got " + TypeName(value));
+  }
+  if (value.get_ref<const std::string&>().find('\0') != std::string::npos) {
+    FailAt(key, "contains a NUL character (\\u0000)");
   }
   return value.get<std::string>();
 }

@@ -40,7 +40,10 @@ class JsonReader {
   // nearest allowed one ("unknown key \"z_max\" (did you mean \"z_max_m\"?)").
   void ExpectOnlyKeys(const std::set<std::string>& allowed) const;
 
-  // Scalars: finite numbers only (NaN, inf and strings are rejected with the path).
+  // Scalars: finite numbers only (NaN, inf and strings are rejected with the path). A number whose
+  // key ends in `_m` (also inside arrays: "takeoff_m[0]") is a length or coordinate in metres and
+  // must lie within +-kMaxCoordinateM (proxy.offset_m: kMaxCrsCoordinateM; core/limits.h).
+  // Strings holding a NUL character are refused.
   double Number(const std::string& key) const;
   double Number(const std::string& key, double default_value) const;
   std::optional<double> OptionalNumber(const std::string& key) const;

@@ -10,7 +10,9 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/logging.h"
+#include "core/model_files.h"
 #include "core/orientation.h"
 #include "core/ray_caster.h"
 
@@ -79,6 +81,7 @@ Eigen::Vector3d ToProxyFrame(const aiVector3D& v, const MeshLoadOptions& options
 struct SceneCollector {
   const aiScene* scene;
   MeshLoadOptions options;
+  fs::path file;  // for messages
   std::vector<Eigen::Vector3d> positions;  // double until the origin is known
   Mesh mesh;
   std::map<std::string, int> group_index;
@@ -109,8 +112,21 @@ struct SceneCollector {
   void AddMesh(const aiMesh& source, const aiMatrix4x4& transform, const aiMatrix3x3& normal_transform,
                int group) {
     const int base = static_cast<int>(positions.size());
+    const std::string mesh_name = source.mName.length ? source.mName.C_Str() : "unnamed";
+    if (positions.size() + source.mNumVertices > kMaxMeshElements) {
+      throw InputError(file.string() + ": more than " + std::to_string(kMaxMeshElements) +
+                       " vertices; at most that many are read (docs/limits.md)");
+    }
     for (unsigned i = 0; i < source.mNumVertices; ++i) {
-      positions.push_back(ToProxyFrame(transform * source.mVertices[i], options));
+      const Eigen::Vector3d position = ToProxyFrame(transform * source.mVertices[i], options);
+      if (!position.allFinite() || position.cwiseAbs().maxCoeff() > kMaxCoordinateM) {
+        std::ostringstream message;
+        message << file.string() << ": mesh \"" << mesh_name << "\" vertex " << i << " = (" << position.x() << ", "
+                << position.y() << ", " << position.z() << "): "
+                << (position.allFinite() ? "beyond +-1e8 m (docs/limits.md)" : "not a finite number");
+        throw InputError(message.str());
+      }
+      positions.push_back(position);
       Eigen::Vector3f normal = Eigen::Vector3f::Zero();
       if (source.HasNormals()) {
         aiVector3D n = normal_transform * source.mNormals[i];
@@ -141,6 +157,18 @@ struct SceneCollector {
         ++skipped_faces;
         continue;
       }
+      for (unsigned k = 0; k < 3; ++k) {
+        if (face.mIndices[k] >= source.mNumVertices) {
+          throw InputError(file.string() + ": mesh \"" + mesh_name + "\" face " + std::to_string(f) +
+                           " refers to vertex " + std::to_string(face.mIndices[k]) + "; the mesh has " +
+                           std::to_string(source.mNumVertices) + " vertices");
+        }
+      }
+      if (source.mMaterialIndex >= scene->mNumMaterials && scene->mNumMaterials > 0) {
+        throw InputError(file.string() + ": mesh \"" + mesh_name + "\" refers to material " +
+                         std::to_string(source.mMaterialIndex) + "; the file has " +
+                         std::to_string(scene->mNumMaterials));
+      }
       mesh.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
                                   base + static_cast<int>(face.mIndices[1]),
                                   base + static_cast<int>(face.mIndices[2]));
@@ -150,7 +178,7 @@ struct SceneCollector {
   }
 };
 
-std::vector<Material> ReadMaterials(const aiScene& scene, const fs::path& path) {
+std::vector<Material> ReadMaterials(const aiScene& scene, const fs::path& path, bool allow_outside_files) {
   const bool is_obj = LowerExtension(path) == ".obj";
   const auto mtl_maps = is_obj ? ReadMtlDiffuseMaps(path) : std::map<std::string, std::string>{};
   std::vector<Material> materials;
@@ -180,7 +208,14 @@ std::vector<Material> ReadMaterials(const aiScene& scene, const fs::path& path) 
         const fs::path resolved = fs::path(relative).is_absolute() ? fs::path(relative)
                                                                     : path.parent_path() / relative;
         material.diffuse_texture = resolved.lexically_normal().string();
-        material.diffuse_texture_found = fs::is_regular_file(resolved);
+        std::error_code error;
+        material.diffuse_texture_found = fs::is_regular_file(resolved, error);
+        // A texture outside the model's folder is not read unless the mission allows it.
+        if (material.diffuse_texture_found && !allow_outside_files && !IsInsideFolder(resolved, path.parent_path())) {
+          NOOK_LOG(kWarning) << path.string() << ": texture " << material.diffuse_texture_name
+                             << " lies outside the model's folder; not read (proxy.allow_outside_files: true reads it)";
+          material.diffuse_texture_found = false;
+        }
       }
     }
     materials.push_back(material);
@@ -198,8 +233,7 @@ Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
   if (!(options.unit_scale > 0) || !std::isfinite(options.unit_scale)) {
     throw InputError(path.string() + ": unit_scale must be a positive number");
   }
-  if (!fs::exists(path)) throw InputError(path.string() + ": mesh file not found");
-  if (!fs::is_regular_file(path)) throw InputError(path.string() + ": not a regular file");
+  CheckModelFiles(path, options.allow_outside_files);
   {
     std::ifstream probe(path, std::ios::binary);
     if (!probe) throw InputError(path.string() + ": mesh file cannot be opened for reading");
@@ -216,8 +250,8 @@ Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
     throw InputError(path.string() + ": cannot read this model (assimp: " + reason + ")");
   }
 
-  SceneCollector collector{scene, options, {}, {}, {}};
-  collector.mesh.materials = ReadMaterials(*scene, path);
+  SceneCollector collector{scene, options, path, {}, {}, {}};
+  collector.mesh.materials = ReadMaterials(*scene, path, options.allow_outside_files);
   collector.Visit(scene->mRootNode, aiMatrix4x4());
   Mesh& mesh = collector.mesh;
   if (mesh.triangles.empty()) {

@@ -13,6 +13,9 @@ struct MeshLoadOptions {
   // Turn round faces wound inwards (core/orientation.h): their front side is closed, their back
   // side open to the outside.
   bool orient_outward = true;
+  // Files the model refers to (OBJ mtllib and map_Kd, glTF buffers[].uri and images[].uri) must lie
+  // in the model's folder or below it unless this is true (proxy.allow_outside_files).
+  bool allow_outside_files = false;
 };
 
 // Loads every triangle of every mesh in the file, applying node transforms, `up` and

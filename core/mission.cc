@@ -8,7 +8,9 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/georeference.h"
+#include "core/json_file.h"
 #include "core/json_reader.h"
+#include "core/limits.h"
 #include "core/mission_checks.h"
 #include "core/pose.h"
 
@@ -49,8 +51,18 @@ double SignedArea(const std::vector<Eigen::Vector2d>& polygon) {
   return area / 2;
 }
 
+// Refuses a list under `key` longer than `limit` before its elements are read.
+void CheckListSize(const JsonReader& object, const std::string& key, size_t limit, const char* what) {
+  const nlohmann::json& value = object.Child(key).value();
+  if (value.is_array() && value.size() > limit) {
+    object.FailAt(key, "lists " + std::to_string(value.size()) + " " + what + "; at most " + std::to_string(limit) +
+                           " (docs/limits.md)");
+  }
+}
+
 // An XY polygon of 3+ points with a non-zero area, returned counter-clockwise.
 std::vector<Eigen::Vector2d> ReadFootprint(const JsonReader& object, const std::string& key) {
+  CheckListSize(object, key, kMaxPolygonPoints, "points");
   std::vector<Eigen::Vector2d> polygon = object.Vector2List(key);
   if (polygon.size() < 3) {
     object.FailAt(key, "needs at least 3 points, got " + std::to_string(polygon.size()));
@@ -70,6 +82,9 @@ void ReadConvergent(const JsonReader& object, PhotographicObjectSpec* spec) {
   if (!object.Has("convergent")) return;
   const JsonReader convergent = object.Child("convergent");
   convergent.ExpectOnlyKeys({"heading_offsets_deg", "pitch_offsets_deg", "corners", "eaves"});
+  for (const char* key : {"heading_offsets_deg", "pitch_offsets_deg"}) {
+    if (convergent.Has(key)) CheckListSize(convergent, key, kMaxConvergentOffsets, "offsets");
+  }
   if (convergent.Has("heading_offsets_deg")) {
     spec->convergent.heading_offsets_deg = convergent.NumberList("heading_offsets_deg");
   }
@@ -145,6 +160,7 @@ PhotographicObjectSpec ReadObject(const JsonReader& object, int index) {
       spec.group = object.String("group");
       if (spec.group.empty()) object.FailAt("group", "must not be empty");
     } else {
+      CheckListSize(object, "polygon_m", kMaxPolygonPoints, "points");
       spec.polygon_m = object.Vector3List("polygon_m");
       if (spec.polygon_m.size() < 3) {
         object.FailAt("polygon_m", "needs at least 3 points, got " + std::to_string(spec.polygon_m.size()));
@@ -177,6 +193,10 @@ PhotographicObjectSpec ReadObject(const JsonReader& object, int index) {
       RegularPrism prism;
       prism.sides = regular.Integer("sides");
       if (prism.sides < 3) regular.FailAt("sides", "= " + std::to_string(prism.sides) + ": must be at least 3");
+      if (prism.sides > kMaxRegularSides) {
+        regular.FailAt("sides", "= " + std::to_string(prism.sides) + ": must be at most " +
+                                    std::to_string(kMaxRegularSides) + " (docs/limits.md)");
+      }
       prism.center_m = regular.Vector2("center_m");
       if (regular.Has("radius_m") == regular.Has("corner_m")) {
         regular.Fail("needs exactly one of \"radius_m\" or \"corner_m\"");
@@ -219,19 +239,30 @@ PhotographicObjectSpec ReadObject(const JsonReader& object, int index) {
 }
 
 ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
-  proxy.ExpectOnlyKeys({"path", "up", "unit_scale", "offset_m", "crs"});
+  proxy.ExpectOnlyKeys({"path", "up", "unit_scale", "offset_m", "crs", "allow_outside_files"});
   ProxySpec spec;
   const std::string relative = proxy.String("path");
   if (relative.empty()) proxy.FailAt("path", "must not be empty");
   spec.path = fs::path(relative).is_absolute() ? fs::path(relative) : (mission_dir / relative);
   spec.path = spec.path.lexically_normal();
   if (!fs::exists(spec.path)) proxy.FailAt("path", "mesh file not found: " + spec.path.string());
-  if (!fs::is_regular_file(spec.path)) proxy.FailAt("path", "not a regular file: " + spec.path.string());
+  try {
+    CheckRegularFile(spec.path, "mesh file", kMaxMeshBytes);
+  } catch (const InputError& error) {
+    proxy.FailAt("path", error.what());
+  }
   if (!std::ifstream(spec.path)) proxy.FailAt("path", "mesh file cannot be read: " + spec.path.string());
   const std::string up = proxy.String("up", "z");
   if (up != "z" && up != "y") proxy.FailAt("up", "= \"" + up + "\": must be \"z\" or \"y\"");
   spec.up = up[0];
-  if (proxy.Has("unit_scale")) spec.unit_scale = proxy.Positive("unit_scale");
+  if (proxy.Has("unit_scale")) {
+    spec.unit_scale = proxy.Positive("unit_scale");
+    // From micrometres to kilometres: anything else is a typo.
+    if (spec.unit_scale < 1e-6 || spec.unit_scale > 1e3) {
+      proxy.FailAt("unit_scale", "= " + ShortJson(proxy.value()["unit_scale"]) + ": must be in [1e-06, 1000]");
+    }
+  }
+  spec.allow_outside_files = proxy.Bool("allow_outside_files", false);
   if (proxy.Has("offset_m")) spec.offset_m = proxy.Vector3("offset_m");
   spec.crs = proxy.String("crs", "");
   return spec;
@@ -251,19 +282,44 @@ Camera ReadCamera(const JsonReader& camera) {
       camera.FailAt("preset", error.what());
     }
   } else {
-    result = Camera::FromSensor(camera.String("name", "custom"), camera.Positive("sensor_width_mm"),
-                                camera.Positive("sensor_height_mm"), camera.Positive("focal_length_mm"),
-                                camera.Integer("width_px"), camera.Integer("height_px"));
-    if (result.width_px <= 0) camera.FailAt("width_px", "must be greater than 0");
-    if (result.height_px <= 0) camera.FailAt("height_px", "must be greater than 0");
+    auto millimetres = [&](const char* key, double limit) {
+      const double value = camera.Positive(key);
+      if (value > limit) {
+        std::ostringstream message;
+        message << "= " << ShortJson(camera.value()[key]) << ": must be in (0, " << limit << "] mm (docs/limits.md)";
+        camera.FailAt(key, message.str());
+      }
+      return value;
+    };
+    auto pixels = [&](const char* key) {
+      camera.InRange(key, kMinImageSidePx, kMaxImageSidePx, false);
+      return camera.Integer(key);
+    };
+    // One after the other, so the first bad key in reading order is the one named.
+    const double sensor_width_mm = millimetres("sensor_width_mm", kMaxSensorMm);
+    const double sensor_height_mm = millimetres("sensor_height_mm", kMaxSensorMm);
+    const double focal_length_mm = millimetres("focal_length_mm", kMaxFocalLengthMm);
+    const int width_px = pixels("width_px");
+    const int height_px = pixels("height_px");
+    result = Camera::FromSensor(camera.String("name", "custom"), sensor_width_mm, sensor_height_mm, focal_length_mm,
+                                width_px, height_px);
+    const double image_pixels = double(result.width_px) * result.height_px;
+    if (image_pixels > kMaxImagePixels) {
+      std::ostringstream message;
+      message << "= " << result.height_px << ": " << result.width_px << " x " << result.height_px << " = "
+              << image_pixels / 1e6 << " Mpx per image; at most " << kMaxImagePixels / 1e6 << " Mpx (docs/limits.md)";
+      camera.FailAt("height_px", message.str());
+    }
   }
   if (camera.Has("cx_px")) result.cx_px = camera.InRange("cx_px", 0, result.width_px, false);
   if (camera.Has("cy_px")) result.cy_px = camera.InRange("cy_px", 0, result.height_px, false);
   if (camera.Has("distortion")) {
     const JsonReader distortion = camera.Child("distortion");
     distortion.ExpectOnlyKeys({"k1", "k2", "p1", "p2", "k3"});
-    result.distortion = {distortion.Number("k1", 0), distortion.Number("k2", 0), distortion.Number("p1", 0),
-                         distortion.Number("p2", 0), distortion.Number("k3", 0)};
+    auto coefficient = [&](const char* key) {
+      return distortion.Has(key) ? distortion.InRange(key, -kMaxDistortion, kMaxDistortion, false) : 0.0;
+    };
+    result.distortion = {coefficient("k1"), coefficient("k2"), coefficient("p1"), coefficient("p2"), coefficient("k3")};
   }
   return result;
 }
@@ -273,9 +329,24 @@ Requirements ReadRequirements(const JsonReader& requirements) {
   Requirements result;
   result.gsd_m = requirements.Positive("gsd_m");
   if (result.gsd_m > 1.0) requirements.FailAt("gsd_m", "= " + ShortJson(requirements.value()["gsd_m"]) + ": must be at most 1 m (is it in metres?)");
-  if (requirements.Has("side_overlap")) result.side_overlap = requirements.InRange("side_overlap", 0, 1, true);
-  if (requirements.Has("forward_overlap")) result.forward_overlap = requirements.InRange("forward_overlap", 0, 1, true);
-  if (requirements.Has("min_clearance_m")) result.min_clearance_m = requirements.Positive("min_clearance_m");
+  if (result.gsd_m < kMinGsdM) {
+    requirements.FailAt("gsd_m", "= " + ShortJson(requirements.value()["gsd_m"]) +
+                                     ": must be at least 0.0001 m (0.1 mm; docs/limits.md)");
+  }
+  // Overlaps up to kMaxOverlap: at 0.999999 a strip would need a million photos per footprint.
+  if (requirements.Has("side_overlap")) {
+    result.side_overlap = requirements.InRange("side_overlap", 0, kMaxOverlap, false);
+  }
+  if (requirements.Has("forward_overlap")) {
+    result.forward_overlap = requirements.InRange("forward_overlap", 0, kMaxOverlap, false);
+  }
+  if (requirements.Has("min_clearance_m")) {
+    result.min_clearance_m = requirements.Positive("min_clearance_m");
+    if (result.min_clearance_m > kMaxClearanceM) {
+      requirements.FailAt("min_clearance_m", "= " + ShortJson(requirements.value()["min_clearance_m"]) +
+                                                 ": must be in (0, 100] m (docs/limits.md)");
+    }
+  }
   return result;
 }
 
@@ -289,9 +360,8 @@ FlightSpec ReadFlight(const JsonReader& flight) {
     // One site [x, y, z], or a list of sites [[x, y, z], ...].
     const nlohmann::json& value = flight.value()["takeoff_m"];
     if (value.is_array() && !value.empty() && value.front().is_array()) {
+      CheckListSize(flight, "takeoff_m", 1000, "take-off sites");
       result.takeoff_sites_m = flight.Vector3List("takeoff_m");
-      constexpr size_t kMaxSites = 1000;
-      if (result.takeoff_sites_m.size() > kMaxSites) flight.FailAt("takeoff_m", "lists more than 1000 take-off sites");
     } else {
       result.takeoff_sites_m = {flight.Vector3("takeoff_m")};
     }
@@ -299,11 +369,14 @@ FlightSpec ReadFlight(const JsonReader& flight) {
   if (flight.Has("min_agl_m")) result.min_agl_m = flight.InRange("min_agl_m", 0, 500, false);
   if (flight.Has("speed_mps")) result.speed_mps = flight.InRange("speed_mps", 0.1, 25, false);
   if (flight.Has("transition_speed_mps")) result.transition_speed_mps = flight.InRange("transition_speed_mps", 0.1, 25, false);
-  if (flight.Has("acceleration_mps2")) result.acceleration_mps2 = flight.Positive("acceleration_mps2");
+  if (flight.Has("acceleration_mps2")) {
+    result.acceleration_mps2 = flight.InRange("acceleration_mps2", kMinAccelerationMps2, kMaxAccelerationMps2, false);
+  }
   if (flight.Has("photo_stop_s")) result.photo_stop_s = flight.InRange("photo_stop_s", 0, 60, false);
   if (flight.Has("no_fly")) {
     const JsonReader list = flight.Child("no_fly");
     list.ExpectArray();
+    CheckListSize(flight, "no_fly", kMaxNoFlyVolumes, "volumes");
     for (size_t i = 0; i < list.Size(); ++i) {
       const JsonReader volume = list.Element(i);
       volume.ExpectOnlyKeys({"polygon_m", "z_min_m", "z_max_m"});
@@ -315,16 +388,26 @@ FlightSpec ReadFlight(const JsonReader& flight) {
       result.no_fly.push_back(spec);
     }
   }
-  if (flight.Has("min_altitude_m")) result.min_altitude_m = flight.Number("min_altitude_m");
-  result.max_altitude_m = flight.Number("max_altitude_m", 120.0);
+  if (flight.Has("min_altitude_m")) {
+    result.min_altitude_m = flight.InRange("min_altitude_m", -kMaxAltitudeM, kMaxAltitudeM, false);
+  }
+  result.max_altitude_m = flight.Has("max_altitude_m")
+                              ? flight.InRange("max_altitude_m", -kMaxAltitudeM, kMaxAltitudeM, false)
+                              : 120.0;
   if (result.min_altitude_m && !(*result.max_altitude_m > *result.min_altitude_m)) {
     flight.FailAt("max_altitude_m", "must be greater than min_altitude_m");
   }
-  if (flight.Has("battery_minutes")) result.battery_minutes = flight.Positive("battery_minutes");
+  if (flight.Has("battery_minutes")) {
+    result.battery_minutes = flight.Positive("battery_minutes");
+    if (result.battery_minutes > kMaxBatteryMinutes) {
+      flight.FailAt("battery_minutes", "= " + ShortJson(flight.value()["battery_minutes"]) +
+                                           ": must be in (0, 180] (docs/limits.md)");
+    }
+  }
   if (flight.Has("battery_reserve")) result.battery_reserve = flight.InRange("battery_reserve", 0, 1, true);
   if (flight.Has("max_waypoints")) {
+    flight.InRange("max_waypoints", 2, 1e6, false);
     result.max_waypoints = flight.Integer("max_waypoints");
-    if (result.max_waypoints < 2) flight.FailAt("max_waypoints", "must be at least 2");
   }
   if (flight.Has("cost_alpha")) result.cost_alpha = flight.InRange("cost_alpha", 0, 1e6, false);
   if (flight.Has("cost_beta")) result.cost_beta = flight.InRange("cost_beta", 0, 1e6, false);
@@ -361,6 +444,7 @@ EvaluationTargetSpec ReadEvaluationTarget(const JsonReader& target) {
   if (target.Has("groups")) result.groups = ReadNames(target.Child("groups"));
   if (target.Has("materials")) result.materials = ReadNames(target.Child("materials"));
   if (target.Has("region_m")) {
+    CheckListSize(target, "region_m", kMaxPolygonPoints, "points");
     result.region_m = target.Vector2List("region_m");
     if (result.region_m.size() < 3) target.FailAt("region_m", "needs at least 3 [x, y] points");
     double twice_area = 0;
@@ -427,8 +511,21 @@ Mission ParseMission(const json& document, const fs::path& file) {
   const JsonReader objects = root.Child("objects");
   objects.ExpectArray();
   if (objects.Size() == 0) objects.Fail("must list at least one object (use {\"type\": \"auto\"} to extract them)");
+  CheckListSize(root, "objects", kMaxObjects, "objects");
   for (size_t i = 0; i < objects.Size(); ++i) {
     mission.objects.push_back(ReadObject(objects.Element(i), static_cast<int>(i)));
+  }
+  {
+    // The stand-off every strip is flown at: farther than kMaxStandOffM is a unit mistake in the
+    // camera or the GSD, and its rays and footprints would overflow the ray caster's bounds.
+    const double stand_off_m = mission.StandOffDistanceM();
+    if (!(stand_off_m <= kMaxStandOffM)) {
+      std::ostringstream message;
+      message << "= " << mission.requirements.gsd_m << ": the stand-off d = f_px x GSD = " << stand_off_m
+              << " m (f_px " << mission.camera.FocalPx() << "); at most " << kMaxStandOffM
+              << " m: check the camera's focal_length_mm and sensor size, or the GSD (docs/limits.md)";
+      root.Child("requirements").FailAt("gsd_m", message.str());
+    }
   }
   if (root.Has("flight")) mission.flight = ReadFlight(root.Child("flight"));
   // proxy.crs must be a usable CRS and give the absolute heights flight.height_reference asks for
@@ -463,25 +560,7 @@ Mission ParseMission(const json& document, const fs::path& file) {
 }
 
 Mission LoadMission(const fs::path& file) {
-  if (!fs::exists(file)) throw InputError(file.string() + ": mission file not found");
-  const std::string text = ReadFile(file);
-  json document;
-  try {
-    document = json::parse(text);
-  } catch (const json::parse_error& error) {
-    // nlohmann reports the byte offset; turn it into line:column for people.
-    const size_t offset = std::min(error.byte, text.size());
-    int line = 1, column = 1;
-    for (size_t i = 0; i + 1 < offset; ++i) {
-      if (text[i] == '\n') { ++line; column = 1; } else { ++column; }
-    }
-    std::string reason = error.what();
-    const size_t colon = reason.find("syntax error");
-    if (colon != std::string::npos) reason = reason.substr(colon);
-    throw InputError(file.string() + ":" + std::to_string(line) + ":" + std::to_string(column) +
-                     ": invalid JSON: " + reason);
-  }
-  return ParseMission(document, file);
+  return ParseMission(ReadJsonFile(file, "mission file", kMaxMissionBytes), file);
 }
 
 }  // namespace nook

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/mesh_io.h"
 
 namespace nook {
 
@@ -24,6 +25,17 @@ struct ProxySpec {
   double unit_scale = 1.0;     // file units -> metres
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  // proxy frame origin in the CRS
   std::string crs;             // e.g. "EPSG:32650"; empty when the proxy is not geo-referenced
+  // Textures, MTL libraries and glTF buffers outside the model's folder are refused unless this
+  // is true (proxy.allow_outside_files): a model must not read /etc/passwd as vertex data.
+  bool allow_outside_files = false;
+  // The options LoadMesh reads this proxy with.
+  MeshLoadOptions LoadOptions() const {
+    MeshLoadOptions options;
+    options.up = up;
+    options.unit_scale = unit_scale;
+    options.allow_outside_files = allow_outside_files;
+    return options;
+  }
 };
 
 // Paper Eq. 1: GSD and the overlaps that set structure-line and viewpoint spacing.

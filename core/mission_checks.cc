@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/json_reader.h"
+#include "core/limits.h"
 #include "core/logging.h"
 #include "core/mesh_io.h"
 
@@ -385,6 +386,25 @@ MissionChecks CheckMissionAgainstModel(const Mission& mission, const Mesh& mesh)
   }
 
   const std::string file = mission.file.string();
+  {
+    // The evaluation's sample budget (docs/limits.md): k x k samples per triangle, k =
+    // ceil(sqrt(area x samples_per_m2)) in [1, 32] (evaluation/surface_samples.h kMaxSamplesPerSide).
+    const double density = mission.evaluation.samples_per_m2;
+    double samples = 0, area_m2 = 0;
+    for (int t = 0; t < mesh.NumTriangles(); ++t) {
+      const double area = mesh.TriangleArea(t);
+      area_m2 += area;
+      const double k = std::clamp(std::ceil(std::sqrt(area * density) - 1e-9), 1.0, 32.0);
+      samples += k * k;
+    }
+    if (samples > kMaxEvaluationSamples) {
+      std::ostringstream message;
+      message << std::setprecision(3) << file << ": evaluation.samples_per_m2 = " << density << " gives " << samples
+              << " samples on the model's " << area_m2 << " m2; at most " << kMaxEvaluationSamples
+              << ": lower evaluation.samples_per_m2 (docs/limits.md)";
+      checks.errors.push_back(message.str());
+    }
+  }
   const Eigen::Vector3d extent = box.max_m() - box.min_m();
   const double largest = extent.maxCoeff();
   std::ostringstream size;

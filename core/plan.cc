@@ -1,8 +1,12 @@
 #include "core/plan.h"
 
+#include <sstream>
+
 #include "core/error.h"
+#include "core/json_file.h"
 #include "core/file_util.h"
 #include "core/json_reader.h"
+#include "core/limits.h"
 
 namespace nook {
 namespace fs = std::filesystem;
@@ -74,6 +78,7 @@ ordered_json PlanToJson(const Plan& plan) {
                               {"unit_scale", plan.proxy.unit_scale},
                               {"offset_m", Vec(plan.proxy.offset_m)},
                               {"crs", plan.proxy.crs}};
+  if (plan.proxy.allow_outside_files) out["proxy"]["allow_outside_files"] = true;
   out["camera"] = CameraToJson(plan.camera);
   const Requirements& r = plan.requirements;
   out["requirements"] = ordered_json{{"gsd_m", r.gsd_m}, {"side_overlap", r.side_overlap},
@@ -138,6 +143,7 @@ Plan PlanFromJson(const json& document, const std::string& source) {
   plan.proxy.unit_scale = proxy.Number("unit_scale", 1.0);
   if (proxy.Has("offset_m")) plan.proxy.offset_m = proxy.Vector3("offset_m");
   plan.proxy.crs = proxy.String("crs", "");
+  plan.proxy.allow_outside_files = proxy.Bool("allow_outside_files", false);
   plan.camera = CameraFromJson(root.Child("camera"));
   const JsonReader requirements = root.Child("requirements");
   plan.requirements.gsd_m = requirements.Positive("gsd_m");
@@ -181,6 +187,14 @@ Plan PlanFromJson(const json& document, const std::string& source) {
       waypoint.photo = w.Bool("photo", false);
       waypoint.strip = w.String("strip", "");
       waypoint.viewpoint = w.String("viewpoint", "");
+      // A leg longer than kMaxLegM is a frame mistake (core/limits.h), and the preflight's segment
+      // checks step along every leg.
+      if (!plan.path.empty() && (waypoint.position_m - plan.path.back().position_m).norm() > kMaxLegM) {
+        std::ostringstream message;
+        message << "is " << (waypoint.position_m - plan.path.back().position_m).norm()
+                << " m from the previous waypoint; a leg is at most " << kMaxLegM << " m (docs/limits.md)";
+        w.FailAt("position_m", message.str());
+      }
       plan.path.push_back(waypoint);
     }
   }
@@ -200,13 +214,7 @@ void WritePlan(const Plan& plan, const fs::path& path) {
 }
 
 Plan ReadPlan(const fs::path& path) {
-  if (!fs::exists(path)) throw InputError(path.string() + ": plan file not found");
-  json document;
-  try {
-    document = json::parse(ReadFile(path));
-  } catch (const json::parse_error& error) {
-    throw InputError(path.string() + ": invalid JSON: " + error.what());
-  }
+  const json document = ReadJsonFile(path, "plan file", kMaxPlanBytes);
   Plan plan = PlanFromJson(document, path.string());
   // A relative proxy path is relative to the plan file (hand-edited plans).
   if (plan.proxy.path.is_relative()) plan.proxy.path = (path.parent_path() / plan.proxy.path).lexically_normal();

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/mesh_io.h"
 
 namespace nook {
@@ -31,9 +32,14 @@ void SetWindow(const PlaneExtent& extent, double pixel_size_m, OrthoGrid* grid) 
   grid->u0_m = u0;
   grid->v1_m = v1;
   const double width = std::round((u1 - u0) / pixel_size_m), height = std::round((v1 - v0) / pixel_size_m);
-  if (width > 1e9 || height > 1e9 || width * height > 1e12) {
-    throw InputError("ortho image of " + std::to_string(width) + " x " + std::to_string(height) +
-                     " px is too large (check --gsd and the extent)");
+  if (width > kMaxOrthoSidePx || height > kMaxOrthoSidePx || width * height > kMaxOrthoPixels) {
+    char message[400];
+    std::snprintf(message, sizeof message,
+                  "ortho image of %.0f x %.0f px (%.3g px) is too large: at most %.0f px a side and %.3g px in "
+                  "all; raise the pixel size (--gsd, ortho.gsd_m) or narrow the extent (--extent, ortho.extent_m); "
+                  "docs/limits.md",
+                  width, height, width * height, kMaxOrthoSidePx, kMaxOrthoPixels);
+    throw InputError(message);
   }
   grid->width_px = std::max(1, static_cast<int>(width));
   grid->height_px = std::max(1, static_cast<int>(height));

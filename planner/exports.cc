@@ -4,6 +4,9 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
+#include <optional>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -15,6 +18,21 @@
 
 namespace nook::planner {
 namespace {
+
+// SOURCE_DATE_EPOCH (reproducible-builds.org) when set to seconds in [1980-01-02, 2100): the time
+// the KMZ's createTime and its entries' modification times record, so the same plan and epoch
+// give the same bytes (issue #18). ZIP's DOS times start in 1980, hence the lower bound.
+std::optional<time_t> SourceDateEpoch() {
+  const char* epoch = std::getenv("SOURCE_DATE_EPOCH");
+  if (!epoch) return std::nullopt;
+  char* end = nullptr;
+  const long long value = std::strtoll(epoch, &end, 10);
+  if (end == epoch || *end != '\0' || value < 315619200 || value >= 4102444800) return std::nullopt;
+  return static_cast<time_t>(value);
+}
+
+// The KMZ entries' modification time: SOURCE_DATE_EPOCH, else a fixed 2000-01-01 00:00 UTC.
+time_t KmzEntryTime() { return SourceDateEpoch().value_or(time_t{946684800}); }
 
 struct Range {
   size_t first = 0, last = 0;
@@ -234,8 +252,9 @@ std::string WpmlDocument(const Plan& plan, const Range& r, const Geo& geo, const
   const char* height_mode = geo.reference() == HeightReference::kRelativeToTakeoff ? "relativeToStartPoint"
                             : geo.reference() == HeightReference::kEgm96           ? "EGM96"
                                                                                    : "WGS84";
-  const long long now_ms = std::chrono::duration_cast<std::chrono::milliseconds>(
-                               std::chrono::system_clock::now().time_since_epoch()).count();
+  const long long now_ms = SourceDateEpoch() ? static_cast<long long>(*SourceDateEpoch()) * 1000
+                                             : std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                   std::chrono::system_clock::now().time_since_epoch()).count();
   std::ostringstream out;
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\" "
          "xmlns:wpml=\"http://www.dji.com/wpmz/1.0.2\">\n<Document>\n";
@@ -274,8 +293,10 @@ void WriteKmz(const std::filesystem::path& path, const std::string& template_kml
     if (!archive) throw Error(path.string() + ": cannot create the KMZ (libzip error " + std::to_string(error) + ")");
     auto add = [&](const char* name, const std::string& text) {
       zip_source_t* source = zip_source_buffer(archive, text.data(), text.size(), 0);
-      if (!source || zip_file_add(archive, name, source, ZIP_FL_OVERWRITE | ZIP_FL_ENC_UTF_8) < 0) {
-        if (source) zip_source_free(source);
+      const zip_int64_t index =
+          source ? zip_file_add(archive, name, source, ZIP_FL_OVERWRITE | ZIP_FL_ENC_UTF_8) : zip_int64_t{-1};
+      if (index < 0 || zip_file_set_mtime(archive, static_cast<zip_uint64_t>(index), KmzEntryTime(), 0) < 0) {
+        if (source && index < 0) zip_source_free(source);
         const std::string why = zip_strerror(archive);
         zip_discard(archive);
         throw Error(path.string() + ": cannot add " + name + ": " + why);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/limits.h"
 #include "core/logging.h"
 #include "core/mesh_io.h"
 #include "core/pose.h"
@@ -122,6 +123,14 @@ void FlySite(const Mission& mission, const RayCaster& caster, const GroundModel&
   const Eigen::Vector3d depot = *top;
 
   // 3. Ends and their flight directions (leaving at end e = flying towards it).
+  // The cost matrix below holds 4 n^2 doubles and as many transition checks: refuse a tour too
+  // large for them before allocating it (core/limits.h).
+  if (flown.size() > kMaxStripsPerTour) {
+    throw InputError(mission.file.string() + ": " + std::to_string(flown.size()) +
+                     " strips to fly from one take-off site; at most " + std::to_string(kMaxStripsPerTour) +
+                     " (fewer objects or sides, a coarser requirements.gsd_m, or more flight.takeoff_m sites; "
+                     "docs/limits.md)");
+  }
   const int n = static_cast<int>(flown.size()) + 1;
   std::vector<Eigen::Vector3d> end_point(2 * n, depot), out_dir(2 * n, Eigen::Vector3d::Zero());
   std::vector<double> node_cost(n, 0.0);

@@ -1,6 +1,7 @@
 #include "planner/strip_units.h"
 
 #include <algorithm>
+#include <sstream>
 #include <cmath>
 #include <limits>
 
@@ -82,6 +83,16 @@ std::vector<double> FootprintCentres(double length_m, double footprint_m, double
   length_m = std::max(0.0, length_m);
   // The tolerance keeps an exact fit (L - F a multiple of s) from gaining a spurious shot.
   const double steps = std::ceil((length_m - footprint_m) / spacing_m - 1e-9);
+  // Mission limits (core/limits.h) keep this far below; a count that does not fit an int would be
+  // undefined behaviour in the cast below.
+  constexpr double kMaxShotsPerStrip = 1e6;
+  if (!(steps < kMaxShotsPerStrip)) {
+    std::ostringstream message;
+    message << "a strip of " << length_m << " m at a photo spacing of " << spacing_m << " m needs " << steps
+            << " photos; at most " << kMaxShotsPerStrip
+            << ": raise requirements.gsd_m or lower the overlaps (docs/limits.md)";
+    throw InputError(message.str());
+  }
   int count;
   if (stereo_ends) {
     count = length_m <= footprint_m - spacing_m ? 2 : static_cast<int>(steps) + 3;

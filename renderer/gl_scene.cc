@@ -1,6 +1,7 @@
 #include "renderer/gl_scene.h"
 
 #include <algorithm>
+#include <new>
 #include <cmath>
 #include <numeric>
 #include <opencv2/core.hpp>
@@ -19,18 +20,31 @@ float SrgbToLinear(float c) {
 
 // Loads an image file as an sRGB texture with mipmaps; 0 when it cannot be read.
 GLuint LoadTexture(const GladGLContext& gl, const std::string& path, int max_size) {
-  cv::Mat image = cv::imread(path, cv::IMREAD_COLOR);
+  cv::Mat image;
+  // A texture that cannot be decoded (corrupt, over OpenCV's 2^30-pixel limit, more than memory
+  // holds) costs its colour, never the render: the material colour stands in (issue #18).
+  try {
+    image = cv::imread(path, cv::IMREAD_COLOR);
+    if (!image.empty()) {
+      if (image.cols > max_size || image.rows > max_size) {
+        const double scale = static_cast<double>(max_size) / std::max(image.cols, image.rows);
+        cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_AREA);
+      }
+      cv::cvtColor(image, image, cv::COLOR_BGR2RGB);
+      // OBJ/glTF-as-loaded UVs have v = 0 at the bottom of the picture; GL's t = 0 is the first row.
+      cv::flip(image, image, 0);
+    }
+  } catch (const cv::Exception& error) {
+    NOOK_LOG(kWarning) << "texture cannot be decoded (" << error.err << "), using the material colour: " << path;
+    return 0;
+  } catch (const std::bad_alloc&) {
+    NOOK_LOG(kWarning) << "texture too large for memory, using the material colour: " << path;
+    return 0;
+  }
   if (image.empty()) {
     NOOK_LOG(kWarning) << "texture cannot be read, using the material colour: " << path;
     return 0;
   }
-  if (image.cols > max_size || image.rows > max_size) {
-    const double scale = static_cast<double>(max_size) / std::max(image.cols, image.rows);
-    cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_AREA);
-  }
-  cv::cvtColor(image, image, cv::COLOR_BGR2RGB);
-  // OBJ/glTF-as-loaded UVs have v = 0 at the bottom of the picture; GL's t = 0 is the first row.
-  cv::flip(image, image, 0);
   GLuint texture = 0;
   gl.GenTextures(1, &texture);
   gl.BindTexture(GL_TEXTURE_2D, texture);

@@ -119,7 +119,7 @@ ImageSetSummary RenderImageSet(const Plan& plan, const ImageSetOptions& options)
   }
   if (!options.strip.empty() && all.empty()) throw InputError("--strip " + options.strip + ": no such strip in the plan");
 
-  const Mesh mesh = LoadMesh(plan.proxy.path, {plan.proxy.up, plan.proxy.unit_scale});
+  const Mesh mesh = LoadMesh(plan.proxy.path, plan.proxy.LoadOptions());
   std::unique_ptr<Georeference> georeference;
   if (!plan.proxy.crs.empty()) georeference = std::make_unique<Georeference>(plan.proxy.crs, plan.proxy.offset_m);
   const TakeoffHeights takeoff_heights(plan, mesh);

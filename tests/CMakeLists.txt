@@ -4,13 +4,13 @@ add_library(nook_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cc
 target_include_directories(nook_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nook_test_support PUBLIC nook::core GTest::gtest)
 
-set(NOOK_TEST_MODULES core planner preflight renderer evaluation ortho apps)
+set(NOOK_TEST_MODULES core planner preflight renderer evaluation ortho apps reliability)
 foreach(module ${NOOK_TEST_MODULES})
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
   foreach(test_source ${tests})
     get_filename_component(name ${test_source} NAME_WE)
     string(REGEX REPLACE "_test$" "" name ${name})
-    if(module STREQUAL "apps")
+    if(module STREQUAL "apps" OR module STREQUAL "reliability")
       set(deps nook_cli nook_procedural)
     elseif(module STREQUAL "renderer")
       # Renderer tests read images and photo metadata back with the libraries users' tools use.

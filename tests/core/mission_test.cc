@@ -176,7 +176,7 @@ TEST_F(MissionTest, OverlapOutsideUnitInterval) {
   m["requirements"]["side_overlap"] = 1.0;
   const std::string error = ErrorOf(m);
   EXPECT_CONTAINS(error, "requirements.side_overlap = 1");
-  EXPECT_CONTAINS(error, "[0, 1)");
+  EXPECT_CONTAINS(error, "[0, 0.95]");  // docs/limits.md
   m = ValidMission();
   m["requirements"]["forward_overlap"] = -0.1;
   EXPECT_CONTAINS(ErrorOf(m), "requirements.forward_overlap");

@@ -1,0 +1,166 @@
+// Hostile models (issue #18): headers that lie, polygons that would take hours to triangulate,
+// NaN vertices, bad indices, and files the model refers to that are not files or lie outside the
+// model's folder. `nook info` and `nook validate` refuse each on one line naming the file and the
+// element, within the timeout and the memory limit.
+#include <sys/stat.h>
+
+#include <cmath>
+
+#include "tests/reliability/hostile.h"
+
+namespace nook {
+namespace {
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::ExpectRefused;
+using testing::RunNookIn;
+using testing::WriteText;
+
+const char kTriangle[] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+const char kPlyHeader[] = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                          "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+
+class HostileMeshTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::MakeTempDir("hostile_mesh"); }
+  // `nook info <mesh>` and `nook validate` of a mission on it both refuse with `expected`.
+  void ExpectMeshRefused(const std::string& mesh, const std::vector<std::string>& expected) {
+    ExpectRefused(RunNookIn(dir_, "info " + mesh), expected);
+    std::ofstream(dir_ / "m.json") << testing::BoxMission(mesh).dump();
+    ExpectRefused(RunNookIn(dir_, "validate m.json"), expected);
+  }
+  fs::path dir_;
+};
+
+TEST_F(HostileMeshTest, PlyHeaderCountsAgainstTheFileSize) {
+  // 2^31 vertices claimed: assimp allocated them.
+  WriteText(dir_ / "huge.ply",
+            "ply\nformat binary_little_endian 1.0\nelement vertex 2147483648\nproperty float x\nproperty float y\n"
+            "property float z\nend_header\n");
+  ExpectMeshRefused("huge.ply", {"huge.ply:3: PLY header: element vertex claims 2147483648 entries; at most 100000000"});
+  // 10 million ASCII vertices claimed in a 60-byte body: assimp read for minutes.
+  std::string header = kPlyHeader;
+  header.replace(header.find("vertex 3"), 8, "vertex 10000000");
+  WriteText(dir_ / "liar.ply", header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  ExpectMeshRefused("liar.ply", {"liar.ply: PLY header claims 10000000 vertex elements, more than the 26 bytes"});
+}
+
+TEST_F(HostileMeshTest, BadIndexAndNanVertex) {
+  WriteText(dir_ / "index.ply", std::string(kPlyHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
+  // Was "core/mesh.cc:49: check failed".
+  ExpectMeshRefused("index.ply", {"index.ply: mesh \"unnamed\" face 0 refers to vertex 7; the mesh has 3 vertices"});
+  WriteText(dir_ / "nan.ply", std::string(kPlyHeader) + "0 0 0\nnan 0 0\n0 1 0\n3 0 1 2\n");
+  ExpectMeshRefused("nan.ply", {"nan.ply: mesh \"unnamed\" vertex 1 = (nan, nan, nan): not a finite number"});
+  WriteText(dir_ / "far.obj", "v 0 0 0\nv 1e30 0 0\nv 0 1 0\nf 1 2 3\n");
+  ExpectMeshRefused("far.obj", {"far.obj: mesh", "vertex 1 = (1e+30, 0, 0): beyond +-1e8 m"});
+}
+
+TEST_F(HostileMeshTest, PolygonWithTooManyCorners) {
+  std::ofstream obj(dir_ / "poly.obj");
+  for (int i = 0; i < 100000; ++i) obj << "v " << std::cos(i * 6.283185 / 100000) << " " << std::sin(i * 6.283185 / 100000) << " 0\n";
+  obj << "f";
+  for (int i = 1; i <= 100000; ++i) obj << " " << i;
+  obj << "\n";
+  obj.close();
+  ExpectMeshRefused("poly.obj", {"poly.obj:100001: a face of 100000 corners; at most 1000"});
+}
+
+TEST_F(HostileMeshTest, MaterialLibraryThatIsNotARegularFile) {
+  // "mtllib /dev/zero" read 4.1 GB and exited 0.
+  WriteText(dir_ / "zero.obj", std::string("mtllib /dev/zero\n") + kTriangle);
+  ExpectMeshRefused("zero.obj", {"zero.obj:1: MTL library \"/dev/zero\" lies outside the model's folder",
+                                 "proxy.allow_outside_files: true"});
+  // Allowed outside, it is still a device.
+  json m = testing::BoxMission("zero.obj");
+  m["proxy"]["allow_outside_files"] = true;
+  std::ofstream(dir_ / "allowed.json") << m.dump();
+  ExpectRefused(RunNookIn(dir_, "validate allowed.json"), {"zero.obj:1: /dev/zero: MTL library is a device"});
+  // A FIFO beside the model: opening it would block for ever.
+  ASSERT_EQ(mkfifo((dir_ / "fifo.mtl").c_str(), 0600), 0);
+  WriteText(dir_ / "fifo.obj", std::string("mtllib fifo.mtl\n") + kTriangle);
+  ExpectMeshRefused("fifo.obj", {"fifo.obj:1: ", "fifo.mtl: MTL library is a FIFO, not a regular file"});
+  // The model file itself.
+  ASSERT_EQ(mkfifo((dir_ / "pipe.obj").c_str(), 0600), 0);
+  ExpectRefused(RunNookIn(dir_, "info pipe.obj"), {"pipe.obj: mesh file is a FIFO"});
+}
+
+TEST_F(HostileMeshTest, FilesOutsideTheModelsFolder) {
+  fs::create_directories(dir_ / "model");
+  WriteText(dir_ / "secret.jpg", "not for the model");
+  // A glTF buffer: its bytes came out as vertex coordinates in `nook info`.
+  const json gltf = json::parse(R"({"asset": {"version": "2.0"},
+      "buffers": [{"uri": "../../../../../../../etc/passwd", "byteLength": 36}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "max": [1, 1, 1], "min": [0, 0, 0]}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}], "nodes": [{"mesh": 0}],
+      "scenes": [{"nodes": [0]}], "scene": 0})");
+  std::ofstream(dir_ / "model" / "m.gltf") << gltf.dump();
+  ExpectRefused(RunNookIn(dir_, "info model/m.gltf"),
+                {"model/m.gltf: buffers[0].uri: buffer \"../../../../../../../etc/passwd\" lies outside the model's folder"});
+  json images = gltf;
+  images["buffers"][0]["uri"] = "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA";
+  images["images"] = json::parse(R"([{"uri": "../secret.jpg"}])");
+  std::ofstream(dir_ / "model" / "i.gltf") << images.dump();
+  ExpectRefused(RunNookIn(dir_, "info model/i.gltf"), {"model/i.gltf: images[0].uri: image \"../secret.jpg\" lies outside"});
+  // OBJ: an MTL and a texture outside.
+  WriteText(dir_ / "outside.mtl", "newmtl a\nKd 1 1 1\n");
+  WriteText(dir_ / "model" / "lib.obj", std::string("mtllib ../outside.mtl\n") + kTriangle);
+  ExpectRefused(RunNookIn(dir_, "info model/lib.obj"), {"model/lib.obj:1: MTL library \"../outside.mtl\" lies outside"});
+  WriteText(dir_ / "model" / "tex.mtl", "newmtl a\nmap_Kd -s 1 1 1 ../secret.jpg\n");
+  WriteText(dir_ / "model" / "tex.obj", std::string("mtllib tex.mtl\nusemtl a\n") + kTriangle);
+  ExpectRefused(RunNookIn(dir_, "info model/tex.obj"), {"model/tex.mtl:2: texture \"../secret.jpg\" lies outside"});
+  // Inside the folder (and a missing texture) is fine.
+  WriteText(dir_ / "model" / "ok.mtl", "newmtl a\nmap_Kd missing.jpg\n");
+  WriteText(dir_ / "model" / "ok.obj", std::string("mtllib ok.mtl\nusemtl a\n") + kTriangle);
+  const testing::NookResult ok = RunNookIn(dir_, "info model/ok.obj");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("triangles: 1"), std::string::npos) << ok.output;
+}
+
+// A PNG whose header claims `width` x `height` RGB pixels, with almost no data behind it.
+std::string PngHeaderClaiming(uint32_t width, uint32_t height) {
+  auto big_endian = [](uint32_t value) {
+    return std::string{char(value >> 24), char(value >> 16), char(value >> 8), char(value)};
+  };
+  // CRC-32 of PNG chunks (ISO 3309), bitwise: these files are tiny.
+  auto crc = [](const std::string& bytes) {
+    uint32_t c = 0xffffffffu;
+    for (unsigned char byte : bytes) {
+      c ^= byte;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xedb88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xffffffffu;
+  };
+  auto chunk = [&](const std::string& type, const std::string& data) {
+    return big_endian(uint32_t(data.size())) + type + data + big_endian(crc(type + data));
+  };
+  const std::string header = big_endian(width) + big_endian(height) + std::string("\x08\x02\x00\x00\x00", 5);
+  // zlib stream of one stored empty block: enough for the decoder to start.
+  const std::string idat("\x78\x01\x01\x00\x00\xff\xff\x00\x00\x00\x01", 11);
+  return std::string("\x89PNG\r\n\x1a\n", 8) + chunk("IHDR", header) + chunk("IDAT", idat) + chunk("IEND", "");
+}
+
+TEST_F(HostileMeshTest, OversizedTextureFallsBackToTheMaterialColour) {
+  // 40000 x 40000 px is over OpenCV's decoder limit: its assertion aborted the whole render.
+  WriteText(dir_ / "huge.png", PngHeaderClaiming(40000, 40000));
+  WriteText(dir_ / "box.mtl", "newmtl a\nKd 0.5 0.5 0.5\nmap_Kd huge.png\n");
+  WriteText(dir_ / "box.obj",
+            "mtllib box.mtl\nusemtl a\nv 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nv 0 0 10\nv 10 0 10\nv 10 10 10\n"
+            "v 0 10 10\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 6/3 5/4\nf 2/1 3/2 7/3 6/4\nf 3/1 4/2 8/3 7/4\n"
+            "f 4/1 1/2 5/3 8/4\nf 5/1 6/2 7/3 8/4\n");
+  std::ofstream(dir_ / "m.json") << testing::BoxMission().dump();
+  const testing::NookResult planned = RunNookIn(dir_, "plan -q --out out m.json", 60);
+  ASSERT_EQ(planned.status, 0) << planned.output;
+  const testing::NookResult rendered =
+      RunNookIn(dir_, "render --backend osmesa --scale 0.05 --out images out/plan.json", 60, 4'000'000);
+  if (rendered.output.find("OSMesa") == std::string::npos && rendered.status != 0) {
+    GTEST_SKIP() << "no OSMesa backend: " << rendered.output;
+  }
+  EXPECT_EQ(rendered.status, 0) << rendered.output;
+  EXPECT_NE(rendered.output.find("texture cannot be decoded"), std::string::npos) << rendered.output;
+  EXPECT_NE(rendered.output.find("using the material colour: "), std::string::npos) << rendered.output;
+  EXPECT_NE(rendered.output.find("rendered 8"), std::string::npos) << rendered.output;
+}
+
+}  // namespace
+}  // namespace nook
