@@ -66,8 +66,9 @@ Command MakeRenderCommand() {
             options.Validate();
             const Plan plan = ReadPlan(plan_path);
             const ImageSetSummary summary = RenderImageSet(plan, options);
-            std::printf("rendered %d, kept %d of %d images (%d x %d) with %s in %.1f s -> %s\n", summary.rendered,
-                        summary.skipped, summary.selected, summary.width_px, summary.height_px,
+            // Images already on disk are reused (resumable runs), not re-rendered.
+            std::printf("rendered %d, reused %d already rendered, of %d images (%d x %d) with %s in %.1f s -> %s\n",
+                        summary.rendered, summary.skipped, summary.selected, summary.width_px, summary.height_px,
                         summary.backend.c_str(), summary.seconds, out_dir.c_str());
             return 0;
           }};

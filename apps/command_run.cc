@@ -34,7 +34,8 @@ void PrintSummary(const PipelineSummary& summary) {
     total += stage.seconds;
   }
   std::printf("%-10s %-28s %8.1f\n", "total", "", total);
-  std::printf("open %s\n", summary.index_html.c_str());
+  // Stages that stop before the report (--stages plan) leave no index.html to open.
+  if (!summary.index_html.empty() && fs::exists(summary.index_html)) std::printf("open %s\n", summary.index_html.c_str());
 }
 
 // assets/ of the source tree (compiled in), else beside the binary (build/apps/nook -> ../../assets).

@@ -102,7 +102,7 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
        << "</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:1200px;color:#222}"
           "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}"
           "th{background:#eee}td:first-child,th:first-child{text-align:left}img{max-width:100%;border:1px solid #ccc}"
-          ".missing{color:#a00}.grid{display:flex;flex-wrap:wrap;gap:12px}.grid figure{margin:0;max-width:380px}"
+          ".missing{color:#a00}.grid{display:flex;flex-wrap:wrap;gap:12px}.grid figure{margin:0;max-width:380px}.grid figure.wide{max-width:100%;flex-basis:100%}"
           "</style></head><body>\n";
   html << "<h1>nook: " << HtmlEscape(title) << "</h1>\n<p>Mission <code>" << HtmlEscape(mission.file.string())
        << "</code>, proxy <code>" << HtmlEscape(mission.proxy.path.filename().string()) << "</code>, camera "
@@ -144,15 +144,16 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
   }
 
   html << "<h2>Pictures</h2>\n<div class=\"grid\">\n";
-  auto figure = [&](const fs::path& file, const std::string& caption) {
+  // The overview and the coverage maps take the page's width (readable); the rest are thumbnails.
+  auto figure = [&](const fs::path& file, const std::string& caption, bool wide = false) {
     if (file.empty() || !fs::exists(file)) return;
     const std::string relative = fs::relative(file, out).string();
-    html << "<figure><a href=\"" << HtmlEscape(relative) << "\"><img src=\"" << HtmlEscape(relative) << "\"></a><figcaption>"
+    html << (wide ? "<figure class=\"wide\">" : "<figure>") << "<a href=\"" << HtmlEscape(relative) << "\"><img src=\"" << HtmlEscape(relative) << "\"></a><figcaption>"
          << HtmlEscape(caption) << "</figcaption></figure>\n";
   };
-  figure(out / "render" / "overview.jpg", "overview: proxy, path and camera frusta");
+  figure(out / "render" / "overview.jpg", "overview: proxy, path and camera frusta", true);
   figure(out / "render" / "contact_sheet.jpg", "every planned photo (rendered)");
-  for (const fs::path& image : FilesIn(out / "evaluation", {".png", ".jpg", ".svg"})) figure(image, image.stem().string());
+  for (const fs::path& image : FilesIn(out / "evaluation", {".png", ".jpg", ".svg"})) figure(image, image.stem().string(), true);
   for (const fs::path& image : FilesIn(out / "ortho", {".tif", ".tiff"})) figure(PreviewOf(image), image.filename().string());
   for (const fs::path& image : FilesIn(out / "ortho", {".png", ".jpg"})) figure(image, image.filename().string());
   html << "</div>\n";

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -65,7 +66,11 @@ void DodgeOptions::Validate() const {
   if (window_px < 16 || window_px > 4096) fail("window_px", window_px, "must be in [16, 4096]");
   if (!(max_gain >= 1 && max_gain <= 100)) fail("max_gain", max_gain, "must be in [1, 100]");
   if (!(mask_sigma_px >= 4 && mask_sigma_px <= 1e5)) fail("mask_sigma_px", mask_sigma_px, "must be in [4, 100000]");
+  if (!(grey_sigma_px >= 0.5 && grey_sigma_px <= 20)) fail("grey_sigma_px", grey_sigma_px, "must be in [0.5, 20]");
+  if (!(grey_sigma_luma >= 1 && grey_sigma_luma <= 255)) fail("grey_sigma_luma", grey_sigma_luma, "must be in [1, 255]");
 }
+
+int DodgeOptions::HaloPx() const { return grey ? static_cast<int>(std::ceil(2 * grey_sigma_px)) : 0; }
 
 LuminanceGrid::LuminanceGrid(int width_px, int height_px)
     : width_(width_px),
@@ -110,7 +115,10 @@ double LuminanceGrid::Mean() const {
 Dodger::Dodger(const DodgeOptions& options, const LuminanceGrid& grid, double gain)
     : options_(options), gain_(gain), width_(grid.width_px()), height_(grid.height_px()) {
   options.Validate();
-  if (options.method == DodgeMethod::kNone) return;
+  if (options.method == DodgeMethod::kNone) {
+    min_a_ = max_a_ = gain;
+    return;
+  }
   if (options.method == DodgeMethod::kWallis) {
     // Blocks of k x k grid cells; a block with under a quarter of its pixels opaque takes the
     // global statistics (facade edges, holes).
@@ -140,14 +148,15 @@ Dodger::Dodger(const DodgeOptions& options, const LuminanceGrid& grid, double ga
           ml = s / n;
           sl = std::sqrt(std::max(0.0, ss / n - ml * ml));
         }
-        ml *= gain;
-        sl *= gain;
+        // The balancing gain moves the brightness (the mean term) only; the texture is
+        // stretched by r1 alone, capped, so a dark or flat block is not turned into noise.
         const double r1 = std::min(options.max_gain, c * st / (c * sl + (1 - c) * st + 1e-12));
-        const double r0 = b * mt + (1 - b - r1) * ml;
-        a_[static_cast<size_t>(br) * cols_ + bc] = static_cast<float>(r1 * gain);
+        const double r0 = b * mt + (1 - b) * gain * ml - r1 * ml;
+        a_[static_cast<size_t>(br) * cols_ + bc] = static_cast<float>(r1);
         b_[static_cast<size_t>(br) * cols_ + bc] = static_cast<float>(r0);
       }
     }
+    FinishRange();
     return;
   }
   // MASK: background = Gaussian of the cell means by normalised convolution (empty cells carry no
@@ -172,22 +181,37 @@ Dodger::Dodger(const DodgeOptions& options, const LuminanceGrid& grid, double ga
   for (int r = 0; r < rows_; ++r) {
     for (int c = 0; c < cols_; ++c) {
       const double w = count_blur.at<double>(r, c);
-      const double bg = (w > 1e-6 ? sum_blur.at<double>(r, c) / w : grid.Mean()) * gain;
+      const double bg = w > 1e-6 ? sum_blur.at<double>(r, c) / w : grid.Mean();
       background[static_cast<size_t>(r) * cols_ + c] = bg;
-      const double n = grid.Count(c, r), s = grid.Sum(c, r) * gain, ss = grid.SumSq(c, r) * gain * gain;
+      const double n = grid.Count(c, r), s = grid.Sum(c, r), ss = grid.SumSq(c, r);
       residual += ss - 2 * bg * s + bg * bg * n;
       n_total += n;
     }
   }
-  const double residual_std = n_total > 0 ? std::sqrt(std::max(0.0, residual / n_total)) : 0;
-  const double k = residual_std > 1e-6 ? std::min(options.max_gain, options.target_std / residual_std) : 1.0;
+  // The stretch of the residual by the Wallis contrast law on its global std, capped.
+  const double sr = n_total > 0 ? std::sqrt(std::max(0.0, residual / n_total)) : 0;
+  const double c = options.contrast, st = options.target_std, bright = options.brightness;
+  const double k = std::min(options.max_gain, c * st / (c * sr + (1 - c) * st + 1e-12));
   for (size_t i = 0; i < a_.size(); ++i) {
-    a_[i] = static_cast<float>(k * gain);
-    b_[i] = static_cast<float>(options.target_mean - k * background[i]);
+    a_[i] = static_cast<float>(k);
+    b_[i] = static_cast<float>(bright * options.target_mean + (1 - bright) * gain * background[i] - k * background[i]);
   }
+  FinishRange();
+}
+
+void Dodger::FinishRange() {
+  if (a_.empty()) return;
+  const auto [lo, hi] = std::minmax_element(a_.begin(), a_.end());
+  min_a_ = *lo;
+  max_a_ = *hi;
 }
 
 void Dodger::Apply(int x0, int y0, RgbaImage* tile) const {
+  Transform(x0, y0, tile);
+  if (options_.grey) GreyEdgePreserving(options_, tile);
+}
+
+void Dodger::Transform(int x0, int y0, RgbaImage* tile) const {
   if (options_.method == DodgeMethod::kNone) {
     if (gain_ == 1.0) return;
     for (size_t i = 0; i < tile->rgba.size(); i += 4) {
@@ -298,10 +322,73 @@ RgbaImage DodgeImage(const RgbaImage& image, const DodgeOptions& options) {
   return out;
 }
 
+std::vector<RgbaImage> DodgeImages(const std::vector<RgbaImage>& images, const DodgeOptions& options) {
+  std::vector<LuminanceGrid> grids;
+  std::vector<const LuminanceGrid*> pointers;
+  grids.reserve(images.size());
+  for (const RgbaImage& image : images) {
+    grids.emplace_back(image.width, image.height);
+    grids.back().Add(0, 0, image);
+    pointers.push_back(&grids.back());
+  }
+  const std::vector<double> gains = BalanceGains(pointers, options);
+  std::vector<RgbaImage> out = images;
+  for (size_t i = 0; i < out.size(); ++i) Dodger(options, grids[i], gains[i]).Apply(0, 0, &out[i]);
+  return out;
+}
+
 ImageStatistics ComputeStatistics(const RgbaImage& image) {
   StatisticsAccumulator stats(image.width, image.height);
   stats.Add(0, 0, image);
   return stats.Result();
+}
+
+void GreyEdgePreserving(const DodgeOptions& options, RgbaImage* tile) {
+  // A bilateral filter over the opaque pixels only (transparent neighbours carry no weight), in
+  // plain loops with fixed tables, so any tile read with its halo gives the same pixels.
+  const int w = tile->width, h = tile->height, radius = options.HaloPx();
+  if (w == 0 || h == 0) return;
+  std::vector<float> luma(static_cast<size_t>(w) * h, -1.0f);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const uint8_t* p = tile->Pixel(x, y);
+      if (p[3]) luma[static_cast<size_t>(y) * w + x] = Luma(p);
+    }
+  }
+  const int side = 2 * radius + 1;
+  std::vector<float> spatial(static_cast<size_t>(side) * side);
+  for (int dy = -radius; dy <= radius; ++dy) {
+    for (int dx = -radius; dx <= radius; ++dx) {
+      spatial[static_cast<size_t>(dy + radius) * side + dx + radius] =
+          static_cast<float>(std::exp(-(dx * dx + dy * dy) / (2 * options.grey_sigma_px * options.grey_sigma_px)));
+    }
+  }
+  constexpr int kStepsPerLuma = 4;
+  std::vector<float> range(256 * kStepsPerLuma + 1);
+  for (size_t i = 0; i < range.size(); ++i) {
+    const double d = static_cast<double>(i) / kStepsPerLuma;
+    range[i] = static_cast<float>(std::exp(-d * d / (2 * options.grey_sigma_luma * options.grey_sigma_luma)));
+  }
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      uint8_t* p = tile->Pixel(x, y);
+      if (!p[3]) continue;
+      const float centre = luma[static_cast<size_t>(y) * w + x];
+      float sum = 0, weight = 0;
+      for (int yy = std::max(0, y - radius); yy <= std::min(h - 1, y + radius); ++yy) {
+        const float* row = &luma[static_cast<size_t>(yy) * w];
+        const float* srow = &spatial[static_cast<size_t>(yy - y + radius) * side + radius - x];
+        for (int xx = std::max(0, x - radius); xx <= std::min(w - 1, x + radius); ++xx) {
+          const float v = row[xx];
+          if (v < 0) continue;
+          const float k = srow[xx] * range[static_cast<int>(std::abs(v - centre) * kStepsPerLuma + 0.5f)];
+          sum += k * v;
+          weight += k;
+        }
+      }
+      p[0] = p[1] = p[2] = Clamp8(sum / weight);
+    }
+  }
 }
 
 double GradientMagnitudeCorrelation(const RgbaImage& a, const RgbaImage& b) {
@@ -321,6 +408,113 @@ double GradientMagnitudeCorrelation(const RgbaImage& a, const RgbaImage& b) {
   if (std_a[0] <= 0 || std_b[0] <= 0) return 0.0;
   const double covariance = cv::mean((ma - mean_a[0]).mul(mb - mean_b[0]))[0];
   return covariance / (std_a[0] * std_b[0]);
+}
+
+void DodgeMeasures::Add(const RgbaImage& before, const RgbaImage& after) {
+  NOOK_CHECK(before.width == after.width && before.height == after.height) << "image sizes differ";
+  const int w = before.width, h = before.height;
+  if (w < 3 || h < 3) return;
+  for (const auto& [image, blocks] : {std::pair{&before, &blocks_before_}, std::pair{&after, &blocks_after_}}) {
+    // Block means again (StatisticsAccumulator keeps only their std): 64 px blocks, >= half opaque.
+    constexpr int kBlock = StatisticsAccumulator::kBlockPx;
+    for (int by = 0; by < h; by += kBlock) {
+      for (int bx = 0; bx < w; bx += kBlock) {
+        double s = 0, n = 0;
+        for (int y = by; y < std::min(h, by + kBlock); ++y) {
+          for (int x = bx; x < std::min(w, bx + kBlock); ++x) {
+            const uint8_t* p = image->Pixel(x, y);
+            if (p[3]) s += Luma(p), n += 1;
+          }
+        }
+        if (n < 0.5 * kBlock * kBlock) continue;
+        (*blocks)[0] += 1, (*blocks)[1] += s / n, (*blocks)[2] += (s / n) * (s / n);
+      }
+    }
+  }
+  const cv::Mat lb = LumaMat(before), la = LumaMat(after);
+  cv::Mat opaque(h, w, CV_8U);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) opaque.at<uint8_t>(y, x) = before.Pixel(x, y)[3] ? 255 : 0;
+  }
+  cv::Mat interior, interior15;
+  cv::erode(opaque, interior, cv::Mat::ones(3, 3, CV_8U), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 0);
+  cv::erode(opaque, interior15, cv::Mat::ones(15, 15, CV_8U), cv::Point(-1, -1), 1, cv::BORDER_CONSTANT, 0);
+  cv::Mat lap_b, lap_a, gxb, gyb, gxa, gya, mag_b, mag_a;
+  cv::Laplacian(lb, lap_b, CV_32F, 1);
+  cv::Laplacian(la, lap_a, CV_32F, 1);
+  cv::Sobel(lb, gxb, CV_32F, 1, 0), cv::Sobel(lb, gyb, CV_32F, 0, 1), cv::magnitude(gxb, gyb, mag_b);
+  cv::Sobel(la, gxa, CV_32F, 1, 0), cv::Sobel(la, gya, CV_32F, 0, 1), cv::magnitude(gxa, gya, mag_a);
+  // Local std over 15 x 15 before dodging; the flat quarter is at or under its 25th percentile.
+  cv::Mat mean, mean_sq;
+  cv::boxFilter(lb, mean, CV_32F, cv::Size(15, 15));
+  cv::boxFilter(lb.mul(lb), mean_sq, CV_32F, cv::Size(15, 15));
+  std::vector<float> local_std;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (!interior15.at<uint8_t>(y, x)) continue;
+      const float m = mean.at<float>(y, x);
+      local_std.push_back(std::sqrt(std::max(0.0f, mean_sq.at<float>(y, x) - m * m)));
+    }
+  }
+  // Constant-colour surfaces (untextured materials: std under half a grey level) are not part of
+  // the flat quarter: their Laplacian is 0 before, so any 8-bit rounding of a smooth correction is
+  // an infinite ratio; they are measured on their own, in grey levels.
+  constexpr float kUntexturedStd = 0.5f;
+  float flat_threshold = -1;
+  std::vector<float> sorted;
+  for (float v : local_std) {
+    if (v >= kUntexturedStd) sorted.push_back(v);
+  }
+  if (!sorted.empty()) {
+    auto quarter = sorted.begin() + sorted.size() / 4;
+    std::nth_element(sorted.begin(), quarter, sorted.end());
+    flat_threshold = *quarter;
+  }
+  size_t k = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (!interior.at<uint8_t>(y, x)) continue;
+      const double b = std::abs(lap_b.at<float>(y, x)), a = std::abs(lap_a.at<float>(y, x));
+      lap_before_ += b, lap_after_ += a, lap_n_ += 1;
+      luma_before_ += lb.at<float>(y, x), luma_after_ += la.at<float>(y, x);
+      const double mb = mag_b.at<float>(y, x), ma = mag_a.at<float>(y, x);
+      g_[0] += mb, g_[1] += ma, g_[2] += mb * mb, g_[3] += ma * ma, g_[4] += mb * ma, g_n_ += 1;
+      if (!interior15.at<uint8_t>(y, x)) continue;
+      const float sd = local_std[k++];
+      if (sd < kUntexturedStd) {
+        untextured_before_ += b, untextured_after_ += a, untextured_n_ += 1;
+      } else if (sd <= flat_threshold) {
+        flat_before_ += b, flat_after_ += a, flat_n_ += 1;
+      }
+    }
+  }
+}
+
+double DodgeMeasures::BlockStd(const double (&b)[3]) {
+  if (b[0] < 1) return 0;
+  const double mean = b[1] / b[0];
+  return std::sqrt(std::max(0.0, b[2] / b[0] - mean * mean));
+}
+
+double DodgeMeasures::EdgeCorrelation() const {
+  if (g_n_ < 2) return 0;
+  const double ma = g_[0] / g_n_, mb = g_[1] / g_n_;
+  const double va = g_[2] / g_n_ - ma * ma, vb = g_[3] / g_n_ - mb * mb, cov = g_[4] / g_n_ - ma * mb;
+  return va > 0 && vb > 0 ? cov / std::sqrt(va * vb) : 0;
+}
+
+std::string DodgeMeasures::Brief() const {
+  char text[256];
+  const double bs = BlockMeanStdBefore(), as = BlockMeanStdAfter();
+  std::snprintf(text, sizeof text,
+                "mean %.1f -> %.1f, block-mean std %.2f -> %.2f (-%.0f %%), |lap| %.2f -> %.2f (x%.2f), "
+                "flat |lap| %.2f -> %.2f (x%.2f), untextured |lap| %.2f -> %.2f (%.0f %%), edge r %.3f",
+                MeanBefore(), MeanAfter(), bs, as, bs > 0 ? 100 * (1 - as / bs) : 0.0, LaplacianBefore(),
+                LaplacianAfter(), LaplacianBefore() > 0 ? LaplacianAfter() / LaplacianBefore() : 0.0,
+                FlatLaplacianBefore(), FlatLaplacianAfter(),
+                FlatLaplacianBefore() > 0 ? FlatLaplacianAfter() / FlatLaplacianBefore() : 0.0,
+                UntexturedLaplacianBefore(), UntexturedLaplacianAfter(), 100 * UntexturedShare(), EdgeCorrelation());
+  return text;
 }
 
 }  // namespace nook

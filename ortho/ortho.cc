@@ -23,6 +23,21 @@ nlohmann::json StatisticsJson(const ImageStatistics& s) {
           {"mean_luminance", s.mean_luminance}, {"blocks_64px", s.blocks}};
 }
 
+// The effective dodging parameters of one image (every default written out, docs/ortho.md).
+nlohmann::json DodgeJson(const DodgeOptions& o, const Dodger& dodger, double gain) {
+  nlohmann::json j = {{"method", DodgeMethodName(o.method)}, {"gain", gain}, {"balance", o.balance},
+                      {"grey", o.grey}};
+  if (o.method != DodgeMethod::kNone) {
+    j.update({{"target_mean", o.target_mean}, {"target_std", o.target_std}, {"brightness", o.brightness},
+              {"contrast", o.contrast}, {"max_gain", o.max_gain},
+              {"multiplier_range", {dodger.min_multiplier(), dodger.max_multiplier()}}});
+  }
+  if (o.method == DodgeMethod::kWallis) j["window_px"] = o.window_px;
+  if (o.method == DodgeMethod::kMask) j["mask_sigma_px"] = o.mask_sigma_px;
+  if (o.grey) j.update({{"grey_sigma_px", o.grey_sigma_px}, {"grey_sigma_luma", o.grey_sigma_luma}});
+  return j;
+}
+
 nlohmann::json VectorJson(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
 // Removes the temporaries of a run however it ends.
@@ -203,7 +218,7 @@ OrthoOptions ReadOrthoOptions(const Mission& mission) {
   if (root.Has("dodge")) {
     const JsonReader d = root.Child("dodge");
     d.ExpectOnlyKeys({"method", "target_mean", "target_std", "brightness", "contrast", "window_px", "max_gain",
-                      "mask_sigma_px", "balance"});
+                      "mask_sigma_px", "balance", "grey", "grey_sigma_px", "grey_sigma_luma"});
     DodgeOptions& o = options.dodge;
     if (d.Has("method")) o.method = with_file([&] { return ParseDodgeMethod(d.String("method"), d.PathOf("method")); });
     o.target_mean = d.Number("target_mean", o.target_mean);
@@ -214,6 +229,9 @@ OrthoOptions ReadOrthoOptions(const Mission& mission) {
     o.max_gain = d.Number("max_gain", o.max_gain);
     o.mask_sigma_px = d.Number("mask_sigma_px", o.mask_sigma_px);
     o.balance = d.Bool("balance", o.balance);
+    o.grey = d.Bool("grey", o.grey);
+    o.grey_sigma_px = d.Number("grey_sigma_px", o.grey_sigma_px);
+    o.grey_sigma_luma = d.Number("grey_sigma_luma", o.grey_sigma_luma);
     try {
       o.Validate();
     } catch (const InputError& error) {
@@ -331,7 +349,8 @@ OrthoSummary RunOrtho(const Mesh& mesh, const std::string& crs, const Eigen::Vec
   }
   // Without dodging or balancing the statistics are not needed first: render straight into the
   // output (one pass); else pass 1 renders into raw rasters and gathers the statistics.
-  const bool one_pass = options.dodge.method == DodgeMethod::kNone && (grids.size() == 1 || !options.dodge.balance);
+  const bool one_pass = options.dodge.method == DodgeMethod::kNone && !options.dodge.grey &&
+                        (grids.size() == 1 || !options.dodge.balance);
   ProgressReporter progress("ortho tiles", (one_pass ? 1 : 2) * tiles);
   TemporaryFiles temporaries;
   const std::string format = dom ? "tif" : options.facade_format;
@@ -374,22 +393,35 @@ OrthoSummary RunOrtho(const Mesh& mesh, const std::string& crs, const Eigen::Vec
       auto out = RasterFile::CreateGeoTiff(staged, g.width_px, g.height_px, tiff);
       out->SetGeoTransform(g.GeoTransform());
       if (summary.georeferenced) out->SetCrs(crs);
-      auto finish_tile = [&](int x0, int y0, RgbaImage& tile) {
+      auto finish_tile = [&](int x0, int y0, RgbaImage& tile, bool dodged = false) {
         if (one_pass) before[i].Add(x0, y0, tile);
-        dodger.Apply(x0, y0, &tile);
+        if (!dodged) dodger.Apply(x0, y0, &tile);
         after.Add(x0, y0, tile);
         if (!dom) DrawOverlay(g, options, x0, y0, &tile);
         out->Write(x0, y0, tile);
         progress.Advance();
       };
       if (one_pass) {
-        RenderOrthoTiles(renderer, g, tile_px, finish_tile);
+        RenderOrthoTiles(renderer, g, tile_px, [&](int x0, int y0, RgbaImage& tile) { finish_tile(x0, y0, tile); });
       } else {
         auto raw = RasterFile::Open(raw_paths[i]);
+        // The grey filter needs a halo of context around each tile: read it, filter, crop.
+        const int halo = options.dodge.HaloPx();
         for (int y0 = 0; y0 < g.height_px; y0 += tile_px) {
           for (int x0 = 0; x0 < g.width_px; x0 += tile_px) {
-            RgbaImage tile = raw->Read(x0, y0, std::min(tile_px, g.width_px - x0), std::min(tile_px, g.height_px - y0));
-            finish_tile(x0, y0, tile);
+            const int w = std::min(tile_px, g.width_px - x0), h = std::min(tile_px, g.height_px - y0);
+            if (halo == 0) {
+              RgbaImage tile = raw->Read(x0, y0, w, h);
+              finish_tile(x0, y0, tile);
+              continue;
+            }
+            const int hx0 = std::max(0, x0 - halo), hy0 = std::max(0, y0 - halo);
+            const int hx1 = std::min(g.width_px, x0 + w + halo), hy1 = std::min(g.height_px, y0 + h + halo);
+            RgbaImage wide = raw->Read(hx0, hy0, hx1 - hx0, hy1 - hy0);
+            dodger.Apply(hx0, hy0, &wide);
+            RgbaImage tile(w, h);
+            for (int y = 0; y < h; ++y) std::copy_n(wide.Pixel(x0 - hx0, y0 - hy0 + y), 4 * w, tile.Pixel(0, y));
+            finish_tile(x0, y0, tile, /*dodged=*/true);
           }
         }
       }
@@ -431,11 +463,15 @@ OrthoSummary RunOrtho(const Mesh& mesh, const std::string& crs, const Eigen::Vec
         {"offset_m", VectorJson(offset_m)},
         {"coordinates", dom ? (summary.georeferenced ? "CRS easting, northing" : "local: proxy x, y + offset_m")
                             : "facade: u along the facade from its left end, v = height (proxy z + offset_m.z), metres"},
-        {"dodge",
-         {{"method", DodgeMethodName(options.dodge.method)},
-          {"gain", gains[i]},
-          {"before", StatisticsJson(result.before)},
-          {"after", StatisticsJson(result.after)}}}};
+        {"gsd_m", g.pixel_size_m},
+        {"dodge", DodgeJson(options.dodge, dodger, gains[i])},
+        {"settings",
+         {{"tile_px", tile_px}, {"msaa_samples", options.msaa_samples}, {"shading", options.shading},
+          {"backend", summary.backend}}},
+    };
+    if (!dom) sidecar["settings"].update({{"facade_margin_m", options.facade_margin_m}, {"facade_depth_m", options.facade_depth_m}});
+    sidecar["dodge"]["before"] = StatisticsJson(result.before);
+    sidecar["dodge"]["after"] = StatisticsJson(result.after);
     if (!dom) {
       const Eigen::Vector3d n = g.n_axis();
       sidecar["plane"]["facing_deg"] = std::fmod(std::atan2(n.x(), n.y()) * 180 / std::numbers::pi + 360.0, 360.0);

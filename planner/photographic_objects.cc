@@ -283,8 +283,10 @@ ResolvedObject ResolveBody(const Mission& mission, const PhotographicObjectSpec&
 
 void FailObject(const Mission& mission, const PhotographicObjectSpec& object, const std::string& key,
                 const std::string& message) {
-  throw InputError(mission.file.string() + ": " + object.json_path + (key.empty() ? "" : "." + key) + ": " +
-                   message);
+  // "objects[0].at_m = [..]: ..." when the message starts with the value, else "path: message"
+  // (the composition of core/json_reader.cc JsonReader::FailAt).
+  const std::string path = object.json_path + (key.empty() ? "" : "." + key);
+  throw InputError(mission.file.string() + ": " + path + (message.rfind("= ", 0) == 0 ? " " : ": ") + message);
 }
 
 std::vector<StructureLine> MakeFaceLines(int object, int face, const std::vector<Eigen::Vector3d>& polygon,

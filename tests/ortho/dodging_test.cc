@@ -47,9 +47,41 @@ TEST_P(DodgingTest, RemovesIlluminationGradientAndKeepsEdges) {
               DodgeMethodName(GetParam()), before.block_mean_std, after.block_mean_std, 100 * reduction,
               before.gradient_energy, after.gradient_energy, correlation, GradientMagnitudeCorrelation(lit, unlit));
   EXPECT_GT(before.block_mean_std, 10.0);
-  EXPECT_GE(reduction, 0.80);
+  // b evens the block means by b: the default (0.75) takes out about three quarters; b = 1 all.
+  EXPECT_GE(reduction, 0.9 * options.brightness);
   EXPECT_GT(correlation, 0.9);
-  EXPECT_NEAR(after.mean_luminance, options.target_mean, 5.0);
+  const double expected_mean = options.brightness * options.target_mean + (1 - options.brightness) * before.mean_luminance;
+  EXPECT_NEAR(after.mean_luminance, expected_mean, 5.0);
+  options.brightness = 1.0;
+  const ImageStatistics full = ComputeStatistics(DodgeImage(lit, options));
+  std::printf("%s, b = 1: block-mean std %.2f -> %.2f\n", DodgeMethodName(GetParam()), before.block_mean_std,
+              full.block_mean_std);
+  EXPECT_LE(full.block_mean_std, 0.2 * before.block_mean_std);
+  EXPECT_NEAR(full.mean_luminance, options.target_mean, 5.0);
+}
+
+TEST(Dodging, GainIsCappedAndBalancingMovesTheBrightnessOnly) {
+  // A dark, nearly flat block (luma 20 +- 2): the old form stretched it by up to c / (1 - c).
+  RgbaImage dark(128, 128);
+  for (int y = 0; y < 128; ++y) {
+    for (int x = 0; x < 128; ++x) {
+      uint8_t* p = dark.Pixel(x, y);
+      p[0] = p[1] = p[2] = static_cast<uint8_t>(20 + ((x + y) % 2 ? 2 : -2));
+      p[3] = 255;
+    }
+  }
+  DodgeOptions options;
+  options.method = DodgeMethod::kWallis;
+  LuminanceGrid grid(128, 128);
+  grid.Add(0, 0, dark);
+  const Dodger dodger(options, grid, 2.0);
+  EXPECT_NEAR(dodger.max_multiplier(), options.max_gain, 1e-6);  // capped, and the gain 2 is not in it
+  RgbaImage out = dark;
+  dodger.Apply(0, 0, &out);
+  const int step = int(out.Pixel(1, 0)[0]) - int(out.Pixel(0, 0)[0]);
+  EXPECT_NEAR(step, 4 * options.max_gain, 1.0);  // the 4-level checker grows by max_gain at most
+  // Mean: b m_t + (1 - b) g m_l = 0.75 * 127 + 0.25 * 2 * 20 = 105.25.
+  EXPECT_NEAR(ComputeStatistics(out).mean_luminance, 105.25, 1.0);
 }
 
 TEST_P(DodgingTest, TilesMatchTheWholeImage) {

@@ -64,11 +64,22 @@ TEST_F(OrthoOptionsTest, ReadsTheSection) {
   EXPECT_EQ(options.dodge.method, DodgeMethod::kMask);
   EXPECT_DOUBLE_EQ(options.dodge.mask_sigma_px, 250);
   EXPECT_FALSE(options.dodge.balance);
+  EXPECT_FALSE(options.dodge.grey);
+  const OrthoOptions grey = ReadOrthoOptions(WithOrtho(json::parse(R"({
+      "dodge": {"method": "wallis", "grey": true, "grey_sigma_px": 3, "brightness": 0.5, "max_gain": 1.1}})")));
+  EXPECT_TRUE(grey.dodge.grey);
+  EXPECT_DOUBLE_EQ(grey.dodge.grey_sigma_px, 3);
+  EXPECT_EQ(grey.dodge.HaloPx(), 6);
+  EXPECT_DOUBLE_EQ(grey.dodge.brightness, 0.5);
+  EXPECT_DOUBLE_EQ(grey.dodge.max_gain, 1.1);
+  EXPECT_DOUBLE_EQ(grey.dodge.contrast, 0.6);  // the default
 }
 
 TEST_F(OrthoOptionsTest, ErrorsNameTheField) {
   EXPECT_NE(ErrorOf(json::parse(R"({"dodge": {"contrast": 1.5}})")).find("ortho.dodge.contrast"), std::string::npos);
   EXPECT_NE(ErrorOf(json::parse(R"({"dodge": {"method": "gauss"}})")).find("ortho.dodge.method"), std::string::npos);
+  EXPECT_NE(ErrorOf(json::parse(R"({"dodge": {"grey_sigma_px": 50}})")).find("ortho.dodge.grey_sigma_px"),
+            std::string::npos);
   EXPECT_NE(ErrorOf(json::parse(R"({"veiw": "dom"})")).find("view"), std::string::npos);
   EXPECT_NE(ErrorOf(json::parse(R"({"view": "top"})")).find("ortho.view"), std::string::npos);
   EXPECT_NE(ErrorOf(json::parse(R"({"gsd_m": -1})")).find("ortho.gsd_m"), std::string::npos);
