@@ -12,7 +12,7 @@
 namespace nook::evaluation {
 
 OrthoView FitOrthoView(const Mesh& mesh, const std::vector<Eigen::Vector3d>& extra_points, const Eigen::Vector3d& direction,
-                       const Eigen::Vector3d& up, int max_size_px) {
+                       const Eigen::Vector3d& up, int max_size_px, const std::vector<uint8_t>& framed_triangles) {
   OrthoView view;
   view.direction = direction.normalized();
   view.up = up.normalized();
@@ -24,7 +24,16 @@ OrthoView FitOrthoView(const Mesh& mesh, const std::vector<Eigen::Vector3d>& ext
     u_lo = std::min(u_lo, p.dot(view.up));
     u_hi = std::max(u_hi, p.dot(view.up));
   };
-  for (int i = 0; i < mesh.NumVertices(); ++i) include(mesh.Vertex(i));
+  const bool framed = framed_triangles.size() == static_cast<size_t>(mesh.NumTriangles()) &&
+                      std::find(framed_triangles.begin(), framed_triangles.end(), 1) != framed_triangles.end();
+  if (framed) {
+    for (int t = 0; t < mesh.NumTriangles(); ++t) {
+      if (!framed_triangles[t]) continue;
+      for (int k = 0; k < 3; ++k) include(mesh.Vertex(mesh.triangles[t][k]));
+    }
+  } else {
+    for (int i = 0; i < mesh.NumVertices(); ++i) include(mesh.Vertex(i));
+  }
   for (const Eigen::Vector3d& p : extra_points) include(p);
   if (!(r_hi >= r_lo)) r_lo = r_hi = u_lo = u_hi = 0;
   const double extent = std::max({r_hi - r_lo, u_hi - u_lo, 1e-6});
@@ -62,6 +71,9 @@ RgbImage RenderOrtho(const Mesh& mesh, const std::vector<std::array<uint8_t, 3>>
     }
     const double x_lo = std::min({p[0].x(), p[1].x(), p[2].x()}), x_hi = std::max({p[0].x(), p[1].x(), p[2].x()});
     const double y_lo = std::min({p[0].y(), p[1].y(), p[2].y()}), y_hi = std::max({p[0].y(), p[1].y(), p[2].y()});
+    // Outside the picture (a framed view of part of a city model): nothing to draw, and no cast of
+    // a far coordinate to int.
+    if (!(x_hi >= 0 && y_hi >= 0 && x_lo < image.width && y_lo < image.height)) continue;
     const double area = (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
     if (x_hi - x_lo < 1 && y_hi - y_lo < 1) {  // sub-pixel: one splat
       const Eigen::Vector2d c = (p[0] + p[1] + p[2]) / 3.0;

@@ -27,9 +27,12 @@ struct OrthoView {
   }
 };
 
-// Fits the view to the mesh and the extra points (e.g. viewpoints) within max_size_px.
+// Fits the view to the mesh and the extra points (e.g. viewpoints) within max_size_px. With a
+// non-empty `framed_triangles` (one flag per triangle) only those triangles' corners frame the
+// view: a report frames the plan's target, the rest of a city model is drawn only where it falls
+// inside.
 OrthoView FitOrthoView(const Mesh& mesh, const std::vector<Eigen::Vector3d>& extra_points, const Eigen::Vector3d& direction,
-                       const Eigen::Vector3d& up, int max_size_px);
+                       const Eigen::Vector3d& up, int max_size_px, const std::vector<uint8_t>& framed_triangles = {});
 
 // Z-buffered flat-shaded rendering (double-sided; shade 0.55 + 0.45 |n . direction|); faces smaller
 // than a pixel are splatted at their centroid so that fine meshes show no holes. White background.

@@ -152,7 +152,9 @@ std::string ReportHtml(const Plan& plan, const Mesh& mesh, const Evaluation& e, 
           Hex({40, 90, 220}) + "\"></span>9+. Covered: <span style=\"background:" + Hex({40, 180, 70}) +
           "\"></span>yes <span style=\"background:" + Hex({215, 40, 35}) + "\"></span>no <span style=\"background:#cdcdcd\"></span>not a target.</p>\n";
   for (const Direction& d : directions) {
-    const OrthoView view = FitOrthoView(mesh, d.overlay ? centers : std::vector<Eigen::Vector3d>{}, d.direction, d.up, picture_size_px);
+    // Framed on the target (and the viewpoints from the top), not the whole model.
+    const OrthoView view = FitOrthoView(mesh, d.overlay ? centers : std::vector<Eigen::Vector3d>{}, d.direction, d.up,
+                                        picture_size_px, e.target.mask);
     html += "<div class=\"pics\">";
     for (const auto& [name, colours] : colourings) {
       const std::string png = Base64(EncodePng(RenderOrtho(mesh, *colours, view)));

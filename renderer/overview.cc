@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -59,12 +60,20 @@ int WriteContactSheet(const std::vector<fs::path>& images, const fs::path& out, 
 
 void WriteOverview(const Renderer& renderer, const Mesh& mesh, const Plan& plan, const fs::path& out, int width_px,
                    int height_px) {
-  Eigen::Vector3d lo, hi;
-  MeshBounds(mesh, &lo, &hi);
+  // Framed on the plan (its viewpoints, what they aim at and the path), the rest of the model in
+  // view only as context: on a city model the plan is otherwise a dot.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const Viewpoint* v : plan.Viewpoints()) {
-    lo = lo.cwiseMin(v->position_m);
-    hi = hi.cwiseMax(v->position_m);
+    for (const Eigen::Vector3d& p : {v->position_m, v->target_m}) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
   }
+  for (const Waypoint& w : plan.path) {
+    lo = lo.cwiseMin(w.position_m);
+    hi = hi.cwiseMax(w.position_m);
+  }
+  if (!lo.allFinite()) MeshBounds(mesh, &lo, &hi);
   const Eigen::Vector3d centre = (lo + hi) / 2;
   const double radius = std::max(1.0, (hi - lo).norm() / 2);
   Camera camera = Camera::FromSensor("overview", 36.0, 36.0 * height_px / width_px, 28.0, width_px, height_px);

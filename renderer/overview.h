@@ -16,7 +16,8 @@ namespace nook {
 int WriteContactSheet(const std::vector<std::filesystem::path>& images, const std::filesystem::path& out,
                       int thumb_width_px = 192, int columns = 8);
 
-// Renders the proxy from above at an oblique angle framing the model and all viewpoints, draws
+// Renders the proxy from above at an oblique angle framing the plan (viewpoints, their targets and
+// the path; the model's bounds when the plan has none), draws
 // the path (or the strips in plan order) and the viewpoints' frusta, writes a JPEG atomically.
 void WriteOverview(const Renderer& renderer, const Mesh& mesh, const Plan& plan, const std::filesystem::path& out,
                    int width_px = 1600, int height_px = 1000);
