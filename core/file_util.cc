@@ -1,8 +1,11 @@
 #include "core/file_util.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "core/error.h"
@@ -34,6 +37,24 @@ void WriteFileAtomically(const fs::path& path,
     fs::remove(temporary, error);
     throw Error("cannot write " + path.string() + ": rename failed: " + error.message());
   }
+}
+
+int RemoveStaleTemporaries(const fs::path& dir) {
+  static const std::regex kTemporary(R"(^\..+\.(tmp|raw|stage)([0-9]+)(\.[A-Za-z0-9]+)?$)");
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) return 0;
+  int removed = 0;
+  for (const auto& entry : fs::directory_iterator(dir, error)) {
+    if (!entry.is_regular_file(error)) continue;
+    const std::string name = entry.path().filename().string();
+    std::smatch match;
+    if (!std::regex_match(name, match, kTemporary)) continue;
+    const long pid = std::strtol(match[2].str().c_str(), nullptr, 10);
+    // Alive (or not ours to ask about): leave it; a concurrent shard may be writing it.
+    if (pid <= 0 || pid == getpid() || kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    if (fs::remove(entry.path(), error)) ++removed;
+  }
+  return removed;
 }
 
 void WriteFileAtomically(const fs::path& path, std::string_view contents) {

@@ -35,6 +35,11 @@ void CheckRegularFile(const std::filesystem::path& path, const std::string& what
 // nook::InputError naming the path when it cannot.
 std::string ReadFile(const std::filesystem::path& path, std::uintmax_t max_bytes = kMaxReadBytes);
 
+// Removes the hidden temporaries a killed nook left in `dir` (not its subfolders): files named
+// ".<name>.tmp<PID>", ".<name>.raw<PID>.<ext>" or ".<name>.stage<PID>.<ext>" whose process no
+// longer runs (a SIGKILL cannot be caught, so the next run cleans up). Returns how many it removed.
+int RemoveStaleTemporaries(const std::filesystem::path& dir);
+
 // Creates `dir` and its parents; throws nook::Error naming the path when it cannot.
 void CreateDirectories(const std::filesystem::path& dir);
 

@@ -321,6 +321,10 @@ OrthoSummary RunOrtho(const Mesh& mesh, const std::string& crs, const Eigen::Vec
   const auto start = std::chrono::steady_clock::now();
   if (!crs.empty() && CrsWkt(crs).empty()) throw InputError("proxy.crs: unknown CRS \"" + crs + "\"");
   CreateDirectories(options.out_dir);
+  // Staging rasters of a run that was killed (they can be tens of MB).
+  if (const int stale = RemoveStaleTemporaries(options.out_dir); stale > 0) {
+    NOOK_LOG(kInfo) << options.out_dir.string() << ": removed " << stale << " staging file(s) a killed run left behind";
+  }
   const std::vector<OrthoGrid> grids = MakeOrthoGrids(mesh, offset_m, options);
   OrthoSummary summary;
   const bool dom = options.view.kind == OrthoViewKind::kDom;

@@ -1,6 +1,8 @@
 // Outputs that can be trusted (issue #18): `nook run` stage stamps (apps/pipeline.cc,
 // out/.nook/<stage>.stamp) record each output's size and hash, so a truncated or edited output runs
 // its stage again instead of being kept as "inputs unchanged"; the KMZ is reproducible.
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdlib>
 #include <thread>
@@ -35,6 +37,28 @@ TEST(StaleOutputsTest, TruncatedOutputRunsItsStageAgain) {
       << repaired.output;
   EXPECT_NE(repaired.output.find("stage evaluate done"), std::string::npos) << repaired.output;
   EXPECT_EQ(fs::file_size(coverage), full_size);
+}
+
+// A SIGKILL during ortho leaves its hidden staging rasters behind (tens of MB): the next run in
+// that folder removes those of dead processes and leaves a live writer's alone.
+TEST(StaleOutputsTest, StagingFilesOfAKilledRunAreRemovedByTheNext) {
+  const fs::path dir = testing::MakeTempDir("stale_staging");
+  testing::WriteBox(dir / "box.obj");
+  std::ofstream(dir / "m.json") << testing::BoxMission().dump();
+  fs::create_directories(dir / "ortho");
+  // 4194305 is above the largest pid Linux hands out (2^22): never a running process.
+  const fs::path dead_raw = dir / "ortho" / ".dom.raw4194305.tif";
+  const fs::path dead_tmp = dir / "ortho" / ".dom.json.tmp4194305";
+  const fs::path live = dir / "ortho" / (".dom.stage" + std::to_string(getpid()) + ".tif");
+  const fs::path unrelated = dir / "ortho" / ".notes";
+  for (const fs::path& p : {dead_raw, dead_tmp, live, unrelated}) std::ofstream(p) << "partial";
+  const testing::NookResult result = testing::RunNookIn(dir, "ortho m.json --view dom --gsd 0.05 --out ortho", 60);
+  ASSERT_EQ(result.status, 0) << result.output;
+  EXPECT_FALSE(fs::exists(dead_raw));
+  EXPECT_FALSE(fs::exists(dead_tmp));
+  EXPECT_TRUE(fs::exists(live));  // this test's own process is alive
+  EXPECT_TRUE(fs::exists(unrelated));
+  EXPECT_TRUE(fs::exists(dir / "ortho" / "dom.tif"));
 }
 
 std::string ReadBytes(const fs::path& path) {
