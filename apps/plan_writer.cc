@@ -73,7 +73,6 @@ PlanOutcome FinishPlan(const Mission& mission, const Mesh& mesh, const RayCaster
   if (!exports.message.empty()) NOOK_LOG(kWarning) << exports.message;
   for (const std::string& skipped : exports.skipped) NOOK_LOG(kWarning) << "not written: " << skipped;
   for (const std::string& warning : exports.warnings) NOOK_LOG(kWarning) << warning;
-  outcome.exports_written = true;
   return outcome;
 }
 

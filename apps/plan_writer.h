@@ -18,7 +18,6 @@ namespace nook::cli {
 struct PlanOutcome {
   planner::PathSummary path;
   std::vector<std::string> violations;  // preflight findings, one line each
-  bool exports_written = false;
   // 0 flyable; 1 no strip can be flown; 2 infeasible (battery, waypoints) or preflight violations.
   int exit_code = 0;
 };

@@ -115,7 +115,7 @@ std::vector<TakeoffSite> ChooseTakeoffSites(const Mission& mission, const RayCas
   std::vector<TakeoffSite> sites;
   const std::vector<Eigen::Vector3d>& named = mission.flight.takeoff_sites_m;
   if (!named.empty()) {
-    for (const Eigen::Vector3d& p : named) sites.push_back({p, {}, false});
+    for (const Eigen::Vector3d& p : named) sites.push_back({p, {}});
     for (int s : used) {
       const Strip& strip = strips[s];
       const Eigen::Vector2d middle = strip.viewpoints[strip.viewpoints.size() / 2].position_m.head<2>();
@@ -127,7 +127,7 @@ std::vector<TakeoffSite> ChooseTakeoffSites(const Mission& mission, const RayCas
     }
     sites.erase(std::remove_if(sites.begin(), sites.end(), [](const TakeoffSite& site) { return site.strips.empty(); }),
                 sites.end());
-    if (sites.empty()) sites.push_back({named.front(), {}, false});
+    if (sites.empty()) sites.push_back({named.front(), {}});
     return sites;
   }
 
@@ -149,7 +149,7 @@ std::vector<TakeoffSite> ChooseTakeoffSites(const Mission& mission, const RayCas
     const int root = Find(&parent, static_cast<int>(i));
     if (site_of_root[root] < 0) {
       site_of_root[root] = static_cast<int>(sites.size());
-      sites.push_back({Eigen::Vector3d::Zero(), {}, true});
+      sites.push_back({Eigen::Vector3d::Zero(), {}});
       site_boxes.emplace_back();
     }
     sites[site_of_root[root]].strips.push_back(used[i]);
@@ -160,7 +160,7 @@ std::vector<TakeoffSite> ChooseTakeoffSites(const Mission& mission, const RayCas
     Box2 box;
     for (int i = 0; i < caster.mesh().NumVertices(); ++i) box.Add(caster.mesh().Vertex(i).head<2>());
     if (caster.mesh().NumVertices() == 0) box.Add(Eigen::Vector2d::Zero());
-    sites.push_back({Eigen::Vector3d::Zero(), {}, true});
+    sites.push_back({Eigen::Vector3d::Zero(), {}});
     site_boxes.push_back(box);
   }
   for (size_t k = 0; k < sites.size(); ++k) {

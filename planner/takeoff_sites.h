@@ -39,7 +39,6 @@ struct TakeoffSiteOptions {
 struct TakeoffSite {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   std::vector<int> strips;  // indices into the plan's strips, ascending
-  bool chosen = false;      // chosen by the planner (the mission named no site)
 };
 
 // The lowest point of the column above `takeoff` from which flying is safe (clearance, AGL,
