@@ -65,8 +65,6 @@ Command MakeEvaluateCommand() {
             app.add_option("--min-parallax-deg", min_parallax, "override evaluation.min_parallax_deg");
             app.add_option("--samples-per-m2", samples, "override evaluation.samples_per_m2");
             app.add_option("--region-margin-m", margin, "override evaluation.region_margin_m");
-            app.add_option("--min-visible-fraction", options.visibility.min_visible_fraction,
-                           "fraction of a triangle's samples a view must see (default 0.5)");
             app.add_option("--target-group", options.selection.groups, "target: triangles of these mesh groups");
             app.add_option("--target-material", options.selection.materials, "target: triangles of these materials");
             app.add_option("--target-region", target_region, "target: centroid inside this XY polygon \"x,y;x,y;...\"");
@@ -105,13 +103,15 @@ Command MakeEvaluateCommand() {
             const evaluation::EvaluateOptions resolved = evaluation::ResolveOptions(plan, options);
             evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, resolved.spec.samples_per_m2);
             evaluation::ObservationLog log;
-            if (!merge_dirs.empty()) {
-              std::vector<std::filesystem::path> dirs(merge_dirs.begin(), merge_dirs.end());
-              log = evaluation::ReadShards(plan, mesh, resolved, dirs);
-            } else {
+            {
               const RayCaster caster(mesh);
-              log = evaluation::ObserveViews(plan, caster, model, resolved);
-              if (shard.empty()) model.exposed = evaluation::ExposedFractions(model, caster);
+              if (!merge_dirs.empty()) {
+                std::vector<std::filesystem::path> dirs(merge_dirs.begin(), merge_dirs.end());
+                log = evaluation::ReadShards(plan, mesh, resolved, dirs);
+              } else {
+                log = evaluation::ObserveViews(plan, caster, model, resolved);
+              }
+              if (shard.empty()) model.exposed = evaluation::ExposedElements(model, caster);
             }
             const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             if (!shard.empty()) {

@@ -44,6 +44,7 @@
 #include "core/pose.h"
 #include "core/ray_caster.h"
 #include "evaluation/evaluate.h"
+#include "evaluation/exposure.h"
 #include "planner/planner.h"
 
 namespace {
@@ -219,8 +220,9 @@ void RunScene(const char* name, const nook::Plan& plan, const nook::Plan& ratio_
   options.show_progress = false;
   const nook::evaluation::EvaluateOptions resolved = nook::evaluation::ResolveOptions(plan, options);
   auto start = std::chrono::steady_clock::now();
-  const nook::evaluation::SurfaceModel model = nook::evaluation::BuildSurfaceModel(mesh, resolved.spec.samples_per_m2);
+  nook::evaluation::SurfaceModel model = nook::evaluation::BuildSurfaceModel(mesh, resolved.spec.samples_per_m2);
   const nook::RayCaster caster(mesh);
+  model.exposed = nook::evaluation::ExposedElements(model, caster);
   const double setup_s = Seconds(start);
   start = std::chrono::steady_clock::now();
   const nook::evaluation::ObservationLog log = nook::evaluation::ObserveViews(plan, caster, model, resolved);
@@ -229,7 +231,7 @@ void RunScene(const char* name, const nook::Plan& plan, const nook::Plan& ratio_
   const nook::evaluation::Evaluation evaluation =
       nook::evaluation::EvaluateObservations(plan, mesh, model, log, objects, resolved);
   const double metrics_s = Seconds(start);
-  std::printf("%s: %d triangles, %d views; setup (samples, clusters, BVH) %.2f s, views %.2f s, metrics %.2f s\n", name,
+  std::printf("%s: %d triangles, %d views; setup (elements, clusters, BVH, exposure) %.2f s, views %.2f s, metrics %.2f s\n", name,
               mesh.NumTriangles(), plan.NumViewpoints(), setup_s, trace_s, metrics_s);
   std::printf("%s: %lld rays, %zu observations, %.2f Mrays/s end to end; coverage %.4f, GSD p50 %.3f mm\n", name,
               static_cast<long long>(log.rays), log.observations.size(), log.rays / trace_s / 1e6,

@@ -388,13 +388,13 @@ MissionChecks CheckMissionAgainstModel(const Mission& mission, const Mesh& mesh)
   const std::string file = mission.file.string();
   {
     // The evaluation's sample budget (docs/limits.md): k x k samples per triangle, k =
-    // ceil(sqrt(area x samples_per_m2)) in [1, 32] (evaluation/surface_samples.h kMaxSamplesPerSide).
+    // ceil(sqrt(area x samples_per_m2)) in [1, 64] (evaluation/surface_samples.h kMaxSamplesPerSide).
     const double density = mission.evaluation.samples_per_m2;
     double samples = 0, area_m2 = 0;
     for (int t = 0; t < mesh.NumTriangles(); ++t) {
       const double area = mesh.TriangleArea(t);
       area_m2 += area;
-      const double k = std::clamp(std::ceil(std::sqrt(area * density) - 1e-9), 1.0, 32.0);
+      const double k = std::clamp(std::ceil(std::sqrt(area * density) - 1e-9), 1.0, 64.0);
       samples += k * k;
     }
     if (samples > kMaxEvaluationSamples) {

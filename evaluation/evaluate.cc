@@ -23,7 +23,6 @@ void EvaluateOptions::Validate() const {
   if (spec.min_views < 1) fail("min_views must be at least 1");
   if (!(spec.gsd_tolerance >= 0)) fail("gsd_tolerance must be >= 0");
   if (!(spec.samples_per_m2 > 0)) fail("samples_per_m2 must be > 0");
-  if (!(visibility.min_visible_fraction > 0 && visibility.min_visible_fraction <= 1)) fail("min_visible_fraction must be in (0, 1]");
   if (!(max_range_factor > 0)) fail("max_range_factor must be > 0");
   if (shard_count < 1 || shard_index < 0 || shard_index >= shard_count) {
     fail("shard " + std::to_string(shard_index) + "/" + std::to_string(shard_count) + ": need 0 <= K < N");
@@ -53,8 +52,18 @@ std::vector<Eigen::Vector3d> ViewCenters(const Plan& plan) {
   return centers;
 }
 
+double ElementDensityPerM2(const Plan& plan, double samples_per_m2) {
+  const double footprint_short_m =
+      plan.requirements.gsd_m * std::min(plan.camera.width_px, plan.camera.height_px);
+  if (!(footprint_short_m > 0)) return samples_per_m2;
+  const double side_m = footprint_short_m / kElementsPerFootprintSide;
+  return std::max(samples_per_m2, 1.0 / (side_m * side_m));
+}
+
 EvaluateOptions ResolveOptions(const Plan& plan, EvaluateOptions options) {
   options.visibility.max_incidence_deg = options.spec.max_incidence_deg;
+  options.spec.samples_per_m2 = ElementDensityPerM2(plan, options.spec.samples_per_m2);
+  options.visibility.gsd_limit_m = (1.0 + options.spec.gsd_tolerance) * plan.requirements.gsd_m;
   options.target_rules.region_margin_m = options.spec.region_margin_m;
   const double stand_off = plan.stand_off_m > 0 ? plan.stand_off_m : plan.camera.DistanceForGsd(plan.requirements.gsd_m);
   if (std::isinf(options.visibility.max_range_m)) options.visibility.max_range_m = options.max_range_factor * stand_off;
@@ -101,15 +110,23 @@ Evaluation EvaluateObservations(const Plan& plan, const Mesh& mesh, const Surfac
   criteria.min_views = options.spec.min_views;
   criteria.min_parallax_deg = options.spec.min_parallax_deg;
   criteria.reconstructability_dmax_m = options.dmax_factor * stand_off;
-  evaluation.triangles = ComputeTriangleMetrics(model, log, ViewCenters(plan), criteria);
+  NOOK_CHECK(std::abs(options.visibility.gsd_limit_m - criteria.GsdLimitM()) <= 1e-12 * criteria.GsdLimitM())
+      << "observations traced at a GSD limit of " << options.visibility.gsd_limit_m << " m, criteria "
+      << criteria.GsdLimitM() << " m: ResolveOptions first";
+  NOOK_CHECK(!model.exposed.empty() || model.total_samples == 0) << "surface model without exposure (ExposedElements)";
   evaluation.areas_m2.resize(model.frames.size());
   for (const TriangleFrame& f : model.frames) evaluation.areas_m2[f.triangle] = f.area_m2;
-  evaluation.target = SelectTargetSurface(mesh, objects, plan, options.selection, options.target_rules);
-  // Exposure comes with the model when the caller traced it (it has a caster); else traced here.
-  std::vector<float> traced;
-  if (model.exposed.empty()) traced = ExposedFractions(model, RayCaster(mesh));
-  ExcludeUnexposed(model.exposed.empty() ? traced : model.exposed, options.visibility.min_visible_fraction,
-                   evaluation.areas_m2, &evaluation.target);
+  evaluation.target = SelectTargetSurface(mesh, objects, plan, options.selection, options.target_rules, &model);
+  // Counted elements: on target triangles those of the target's element rule; elsewhere all (the
+  // metrics of context triangles describe the whole triangle).
+  std::vector<uint8_t> counted(model.total_samples, 1);
+  for (int t = 0; t < mesh.NumTriangles(); ++t) {
+    if (!evaluation.target.mask[t]) continue;
+    for (uint32_t e = model.element_begin[t]; e < model.element_begin[t + 1]; ++e) counted[e] = evaluation.target.element_mask[e];
+  }
+  evaluation.triangles =
+      ComputeTriangleMetrics(model, log, ViewCenters(plan), criteria, &evaluation.element_reasons, &counted);
+  ExcludeUnexposed(model, evaluation.areas_m2, &evaluation.target);
   evaluation.mission = ComputeMissionMetrics(mesh, evaluation.areas_m2, evaluation.triangles, evaluation.target,
                                              criteria.target_gsd_m);
   evaluation.views = log.views;
@@ -133,7 +150,7 @@ Evaluation EvaluatePlan(const Plan& plan, const Mesh& mesh, const std::vector<Ph
   const EvaluateOptions options = ResolveOptions(plan, input);
   SurfaceModel model = BuildSurfaceModel(mesh, options.spec.samples_per_m2);
   const RayCaster caster(mesh);
-  model.exposed = ExposedFractions(model, caster);
+  model.exposed = ExposedElements(model, caster);
   const ObservationLog log = ObserveViews(plan, caster, model, options);
   return EvaluateObservations(plan, mesh, model, log, objects, options);
 }
@@ -149,14 +166,17 @@ ordered_json CriteriaJson(const Evaluation& e) {
           {"min_views", c.min_views},
           {"min_parallax_deg", c.min_parallax_deg},
           {"max_incidence_deg", o.visibility.max_incidence_deg},
-          {"min_visible_fraction", o.visibility.min_visible_fraction},
           {"samples_per_m2", o.spec.samples_per_m2},
+          {"element_size_m", 1.0 / std::sqrt(o.spec.samples_per_m2)},
           {"min_range_m", o.visibility.min_range_m},
           {"max_range_m", o.visibility.max_range_m},
           {"surface_offset_m", o.visibility.surface_offset_m},
           {"reconstructability_dmax_m", c.reconstructability_dmax_m},
           {"gsd_definition", "sqrt(A_world / A_image_px) over the seen samples, local projection Jacobian with distortion"},
-          {"seen_definition", "a view sees a triangle when it sees at least min_visible_fraction of its samples"}};
+          {"element_definition", "each triangle is split into k x k equal sub-triangles (elements), k = ceil(sqrt(area x "
+                                 "samples_per_m2)) in [1, 64]; coverage is decided per element at its centre"},
+          {"covered_definition", "an element is covered when >= min_views views see it at <= gsd_limit_m, two of them "
+                                 ">= min_parallax_deg apart; coverage = covered element area / target element area"}};
 }
 
 uint64_t Fnv1a(const std::string& text) {
@@ -175,14 +195,14 @@ std::string ShardFingerprint(const Plan& plan, const Mesh& mesh, const EvaluateO
   for (int t = 0; t < mesh.NumTriangles(); ++t) area += mesh.TriangleArea(t);
   const ordered_json key = {{"views", views}, {"camera", PlanToJson(plan)["camera"]}, {"triangles", mesh.NumTriangles()},
                             {"area", area}, {"incidence", o.visibility.max_incidence_deg},
-                            {"fraction", o.visibility.min_visible_fraction}, {"samples", o.spec.samples_per_m2},
+                            {"gsd_limit", o.visibility.gsd_limit_m}, {"samples", o.spec.samples_per_m2},
                             {"range", o.visibility.max_range_m}};
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(Fnv1a(key.dump())));
   return hex;
 }
 
-constexpr char kShardMagic[8] = {'N', 'O', 'O', 'K', 'O', 'B', 'S', '1'};
+constexpr char kShardMagic[8] = {'N', 'O', 'O', 'K', 'O', 'B', 'S', '2'};
 
 }  // namespace
 
@@ -264,10 +284,12 @@ void WriteShard(const Plan& plan, const Mesh& mesh, const EvaluateOptions& optio
   const int64_t total = plan.NumViewpoints();
   std::string binary(kShardMagic, sizeof kShardMagic);
   auto append = [&](const void* data, size_t bytes) { binary.append(static_cast<const char*>(data), bytes); };
-  const uint64_t count = log.observations.size(), triangles = log.oblique_views.size();
+  const uint64_t count = log.observations.size(), triangles = log.oblique_views.size(), words = log.sample_masks.size();
   append(&count, sizeof count);
   append(&triangles, sizeof triangles);
+  append(&words, sizeof words);
   append(log.observations.data(), count * sizeof(Observation));
+  append(log.sample_masks.data(), words * sizeof(uint64_t));
   append(log.oblique_views.data(), triangles * sizeof(uint16_t));
   WriteFileAtomically(dir / "observations.bin", binary);
   const ordered_json shard = {{"schema", "nook.evaluation.shard"},
@@ -327,22 +349,38 @@ ObservationLog ReadShards(const Plan& plan, const Mesh& mesh, const EvaluateOpti
   for (const auto& [begin, dir] : order) {  // view order, so the merged log equals a single run's
     const fs::path file = dir / "observations.bin";
     const std::string binary = ReadFile(file);
-    uint64_t count = 0, triangles = 0;
-    const size_t header = sizeof kShardMagic + 2 * sizeof(uint64_t);
+    uint64_t count = 0, triangles = 0, words = 0;
+    const size_t header = sizeof kShardMagic + 3 * sizeof(uint64_t);
     if (binary.size() < header || std::memcmp(binary.data(), kShardMagic, sizeof kShardMagic) != 0) {
-      throw InputError(file.string() + ": not a nook observation file");
+      throw InputError(file.string() + ": not a nook observation file of this version");
     }
     std::memcpy(&count, binary.data() + 8, sizeof count);
     std::memcpy(&triangles, binary.data() + 16, sizeof triangles);
-    if (triangles != static_cast<uint64_t>(mesh.NumTriangles()) ||
-        binary.size() != header + count * sizeof(Observation) + triangles * sizeof(uint16_t)) {
+    std::memcpy(&words, binary.data() + 24, sizeof words);
+    const uint64_t limit = binary.size();  // every count is bounded by the bytes it needs, before any product overflows
+    if (triangles != static_cast<uint64_t>(mesh.NumTriangles()) || count > limit / sizeof(Observation) ||
+        words > limit / sizeof(uint64_t) ||
+        binary.size() != header + count * sizeof(Observation) + words * sizeof(uint64_t) + triangles * sizeof(uint16_t)) {
       throw InputError(file.string() + ": size does not match a mesh of " + std::to_string(mesh.NumTriangles()) + " triangles");
     }
-    const size_t old = merged.observations.size();
+    const size_t old = merged.observations.size(), old_words = merged.sample_masks.size();
     merged.observations.resize(old + count);
     std::memcpy(merged.observations.data() + old, binary.data() + header, count * sizeof(Observation));
+    const char* masks = binary.data() + header + count * sizeof(Observation);
+    merged.sample_masks.resize(old_words + words);
+    std::memcpy(merged.sample_masks.data() + old_words, masks, words * sizeof(uint64_t));
+    for (size_t i = old; i < merged.observations.size(); ++i) {
+      Observation& o = merged.observations[i];
+      if (o.masks == kWholeTriangle) continue;
+      const int k = o.triangle < triangles ? SamplesPerSide(mesh.TriangleArea(static_cast<int>(o.triangle)), options.spec.samples_per_m2) : 1;
+      if (o.triangle >= triangles || o.masks > words || 2 * static_cast<uint64_t>(MaskWords(k)) > words - o.masks) {
+        throw InputError(file.string() + ": observation " + std::to_string(i - old) + " out of range");
+      }
+      if (old_words + o.masks >= kWholeTriangle) throw InputError(file.string() + ": too many sample masks to merge");
+      o.masks += static_cast<uint32_t>(old_words);
+    }
     std::vector<uint16_t> oblique(triangles);
-    std::memcpy(oblique.data(), binary.data() + header + count * sizeof(Observation), triangles * sizeof(uint16_t));
+    std::memcpy(oblique.data(), masks + words * sizeof(uint64_t), triangles * sizeof(uint16_t));
     for (size_t t = 0; t < triangles; ++t) {
       merged.oblique_views[t] = static_cast<uint16_t>(std::min<int>(UINT16_MAX, merged.oblique_views[t] + oblique[t]));
     }

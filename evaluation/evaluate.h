@@ -55,7 +55,14 @@ std::vector<Eigen::Vector3d> ViewCenters(const Plan& plan);
 ObservationLog ObserveViews(const Plan& plan, const RayCaster& caster, const SurfaceModel& model,
                             const EvaluateOptions& options);
 
-// Fills the plan-dependent defaults (max range, region margin, incidence) into a copy.
+// Surface elements are no larger than the short side of a photo's footprint at the target GSD
+// divided by this, so that a footprint's edge cuts coverage at element resolution.
+constexpr double kElementsPerFootprintSide = 8.0;
+// The element density used: `samples_per_m2` (the mission's), or more where the footprint needs it.
+double ElementDensityPerM2(const Plan& plan, double samples_per_m2);
+
+// Fills the plan-dependent defaults (max range, region margin, incidence, the GSD limit of the
+// visibility, the element density in spec.samples_per_m2) into a copy.
 EvaluateOptions ResolveOptions(const Plan& plan, EvaluateOptions options);
 
 struct Evaluation {
@@ -63,6 +70,7 @@ struct Evaluation {
   CoverageCriteria criteria;
   std::vector<double> areas_m2;  // per triangle
   std::vector<TriangleMetrics> triangles;
+  std::vector<uint8_t> element_reasons;  // per element (SurfaceModel::element_begin): UncoveredReason or kUnexposedElement
   TargetSurface target;
   MissionMetrics mission;
   int views = 0;
@@ -72,7 +80,7 @@ struct Evaluation {
   std::vector<std::string> warnings;
 };
 
-// Metrics from a (merged) observation log.
+// Metrics from a (merged) observation log; `model` must carry its exposure (ExposedElements).
 Evaluation EvaluateObservations(const Plan& plan, const Mesh& mesh, const SurfaceModel& model,
                                 const ObservationLog& log, const std::vector<PhotographicObjectSpec>& objects,
                                 const EvaluateOptions& options);

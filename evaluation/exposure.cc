@@ -9,37 +9,47 @@
 
 namespace nook::evaluation {
 
-std::vector<float> ExposedFractions(const SurfaceModel& model, const RayCaster& caster, const ExposureOptions& options) {
+std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster& caster, const ExposureOptions& options) {
   const OpenSpaceProbe probe(caster, options.sphere_directions, options.min_cos_normal, options.offset_m);
-  int triangles = 0;
-  for (const TriangleFrame& f : model.frames) triangles = std::max(triangles, f.triangle + 1);
-  std::vector<float> exposed(triangles, 1.0f);
+  std::vector<uint8_t> exposed(model.total_samples, 1);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, model.frames.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
       const TriangleFrame& f = model.frames[i];
       if (!(f.area_m2 > 0)) continue;
-      const int k = f.samples_per_side, samples = k * k;
-      int open = 0;
-      for (int j = 0; j < samples; ++j) {
+      const int k = f.samples_per_side;
+      const int64_t first = model.element_begin[f.triangle];
+      for (int j = 0; j < k * k; ++j) {
         const Eigen::Vector2d b = SampleBarycentric(k, j);
-        open += probe.Open(f.a_m + b.x() * f.edge1_m + b.y() * f.edge2_m, f.normal) ? 1 : 0;
+        exposed[first + j] = probe.Open(f.a_m + b.x() * f.edge1_m + b.y() * f.edge2_m, f.normal) ? 1 : 0;
       }
-      exposed[f.triangle] = static_cast<float>(open) / samples;
     }
   });
   return exposed;
 }
 
-void ExcludeUnexposed(const std::vector<float>& exposed, double min_fraction, const std::vector<double>& areas_m2,
-                      TargetSurface* target) {
-  auto unexposed = [&](int t) { return t < static_cast<int>(exposed.size()) && exposed[t] < min_fraction - 1e-6; };
+std::vector<float> ExposedFractions(const SurfaceModel& model) {
+  std::vector<float> fractions(model.frames.size(), 1.0f);
+  if (model.exposed.empty()) return fractions;
+  for (size_t t = 0; t < fractions.size(); ++t) {
+    const int64_t first = model.element_begin[t], count = model.element_begin[t + 1] - first;
+    int64_t open = 0;
+    for (int64_t e = first; e < first + count; ++e) open += model.exposed[e];
+    fractions[t] = static_cast<float>(static_cast<double>(open) / static_cast<double>(count));
+  }
+  return fractions;
+}
+
+void ExcludeUnexposed(const SurfaceModel& model, const std::vector<double>& areas_m2, TargetSurface* target) {
+  const std::vector<float> exposed = ExposedFractions(model);
+  auto unexposed = [&](int t) { return exposed[t] <= 0.0f; };
   int removed = 0;
-  double removed_area = 0.0;
+  double unexposed_area = 0.0;
   for (size_t t = 0; t < target->mask.size(); ++t) {
-    if (target->mask[t] && unexposed(static_cast<int>(t))) {
+    if (!target->mask[t]) continue;
+    unexposed_area += areas_m2[t] * (1.0 - exposed[t]);
+    if (unexposed(static_cast<int>(t))) {
       target->mask[t] = 0;
       ++removed;
-      removed_area += areas_m2[t];
     }
   }
   for (ObjectTarget& object : target->objects) {
@@ -53,10 +63,9 @@ void ExcludeUnexposed(const std::vector<float>& exposed, double min_fraction, co
     object.face = std::move(face);
   }
   target->rule_json["unexposed"] = {
-      {"rule", "triangles with less than min_visible_fraction of their samples open to the outside (no camera can "
-               "see them) are not target"},
+      {"rule", "surface elements not open to the outside (no camera can see them) are not target"},
       {"triangles", removed},
-      {"area_m2", removed_area}};
+      {"area_m2", unexposed_area}};
 }
 
 }  // namespace nook::evaluation

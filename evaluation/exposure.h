@@ -5,8 +5,7 @@
 //
 // A sample is exposed when its normal, or one of a fixed set of directions over its normal's
 // hemisphere (a Fibonacci sphere, directions within ~84 degrees of the normal), leaves the model
-// without hitting anything. The evaluation keeps a triangle in the target only when its exposed fraction
-// reaches min_visible_fraction: a view must see that fraction of its samples to count
+// without hitting anything. The evaluation counts only exposed elements in the target area
 // (docs/evaluation.md "Target surface").
 #pragma once
 
@@ -24,14 +23,17 @@ struct ExposureOptions {
   double offset_m = 0.005;     // rays start this far off the surface (float BVH)
 };
 
-// Per mesh triangle (Mesh::triangles order): the fraction of its samples that are exposed; 1 for
-// degenerate triangles (they carry no area). `caster` must be built on the model's mesh.
-std::vector<float> ExposedFractions(const SurfaceModel& model, const RayCaster& caster,
-                                    const ExposureOptions& options = {});
+// Per element (SurfaceModel::element_begin numbering): 1 when it is exposed; degenerate triangles'
+// elements count as exposed (they carry no area). `caster` must be built on the model's mesh.
+std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster& caster,
+                                     const ExposureOptions& options = {});
 
-// Removes the triangles whose exposed fraction is below `min_fraction` from the target (its mask
-// and every object's list) and records the rule and what it removed in target->rule_json.
-void ExcludeUnexposed(const std::vector<float>& exposed, double min_fraction, const std::vector<double>& areas_m2,
-                      TargetSurface* target);
+// The exposed fraction of each mesh triangle's elements (1 where model.exposed is empty).
+std::vector<float> ExposedFractions(const SurfaceModel& model);
+
+// Removes the triangles with no exposed element from the target (its mask and every object's
+// list; the rest count only their exposed elements' area, see mission_metrics.h) and records the
+// rule and the unexposed target area in target->rule_json.
+void ExcludeUnexposed(const SurfaceModel& model, const std::vector<double>& areas_m2, TargetSurface* target);
 
 }  // namespace nook::evaluation

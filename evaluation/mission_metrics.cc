@@ -55,16 +55,16 @@ CoverageSummary Summarise(const std::vector<int>& triangles, const std::vector<d
   std::vector<std::pair<double, double>> gsd, median_gsd, views;
   for (int t : triangles) {
     const TriangleMetrics& m = metrics[t];
-    const double area = areas[t];
+    // Only the exposed elements are target; each element carries an equal share of the area.
+    const double area = areas[t] * m.TargetShare();
     ++s.triangles;
     s.target_area_m2 += area;
-    s.area_by_reason[static_cast<int>(m.reason)] += area;
-    if (m.covered()) {
-      ++s.covered_triangles;
-      s.covered_area_m2 += area;
-    }
-    if (m.views > 0) {
-      s.seen_area_m2 += area;
+    for (int r = 0; r < kNumReasons; ++r) s.area_by_reason[r] += areas[t] * m.ShareByReason(r);
+    s.covered_area_m2 += areas[t] * m.CoveredShare();
+    if (m.covered()) ++s.covered_triangles;
+    s.seen_area_m2 += areas[t] * (m.TargetShare() - m.ShareByReason(static_cast<int>(UncoveredReason::kNotSeen)) -
+                                  m.ShareByReason(static_cast<int>(UncoveredReason::kTooOblique)));
+    if (m.best_gsd_m > 0) {
       gsd.emplace_back(m.best_gsd_m, area);
       median_gsd.emplace_back(m.median_gsd_m, area);
     }
@@ -94,13 +94,14 @@ MissionMetrics ComputeMissionMetrics(const Mesh& mesh, const std::vector<double>
   std::map<std::string, std::vector<int>> by_group;
   for (int t : target_triangles) {
     const TriangleMetrics& m = metrics[t];
-    result.view_histogram_area_m2[std::min(m.views, kMaxHistogramViews)] += areas[t];
-    if (m.views > 0) {
+    const double area = areas[t] * m.TargetShare();
+    result.view_histogram_area_m2[std::min(m.views, kMaxHistogramViews)] += area;
+    if (m.best_gsd_m > 0) {
       const int bin = static_cast<int>(std::min(30.0, std::floor(m.best_gsd_m / result.gsd_histogram_bin_m)));
-      result.gsd_histogram_area_m2[bin] += areas[t];
-      incidence.emplace_back(m.min_incidence_deg, areas[t]);
+      result.gsd_histogram_area_m2[bin] += area;
+      incidence.emplace_back(m.min_incidence_deg, area);
     }
-    reconstructability.emplace_back(m.reconstructability, areas[t]);
+    reconstructability.emplace_back(m.reconstructability, area);
     by_group[mesh.groups[mesh.triangle_group[t]]].push_back(t);
   }
   result.min_incidence_deg = AreaWeightedPercentiles(std::move(incidence));

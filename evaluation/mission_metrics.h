@@ -26,10 +26,10 @@ Percentiles AreaWeightedPercentiles(std::vector<std::pair<double, double>> value
 // Coverage of one set of triangles (the mission target, one object, one face, one group).
 struct CoverageSummary {
   int triangles = 0;
-  int covered_triangles = 0;
-  double target_area_m2 = 0;
-  double covered_area_m2 = 0;
-  double seen_area_m2 = 0;  // seen by at least one view
+  int covered_triangles = 0;  // triangles most of whose target elements are covered
+  double target_area_m2 = 0;  // of the exposed elements
+  double covered_area_m2 = 0; // of the covered elements
+  double seen_area_m2 = 0;    // of the elements seen by at least one view
   std::array<double, kNumReasons> area_by_reason{};  // index: UncoveredReason; [0] is the covered area
   Percentiles gsd_m;         // best GSD, over the seen area
   Percentiles median_gsd_m;  // median GSD, over the seen area

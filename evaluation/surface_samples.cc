@@ -136,7 +136,17 @@ SurfaceModel BuildSurfaceModel(const Mesh& mesh, double samples_per_m2, int clus
     arrays.samples_per_side[i] = static_cast<uint8_t>(f.samples_per_side);
     arrays.triangle[i] = r.triangle;
   });
-  for (const TriangleFrame& f : model.frames) model.total_samples += int64_t{f.samples_per_side} * f.samples_per_side;
+  model.element_begin.assign(n + 1, 0);
+  for (int t = 0; t < n; ++t) {
+    const int k = model.frames[model.slot[t]].samples_per_side;
+    model.total_samples += int64_t{k} * k;
+    if (model.total_samples > kMaxElements) {
+      throw InputError("the evaluation's surface elements would number more than " + std::to_string(kMaxElements) +
+                       " (evaluation.samples_per_m2 " + std::to_string(samples_per_m2) + " on " + std::to_string(n) +
+                       " triangles): lower evaluation.samples_per_m2 or evaluate a coarser proxy");
+    }
+    model.element_begin[t + 1] = static_cast<uint32_t>(model.total_samples);
+  }
 
   const int num_clusters = (n + cluster_size - 1) / cluster_size;
   clusters.begin.resize(num_clusters + 1);
@@ -176,6 +186,12 @@ SurfaceModel BuildSurfaceModel(const Mesh& mesh, double samples_per_m2, int clus
                                                          arrays.samples_per_side.begin() + clusters.begin[c + 1]);
   });
   return model;
+}
+
+Eigen::Vector3d SurfaceModel::ElementCentre(int triangle, int j) const {
+  const TriangleFrame& f = Frame(triangle);
+  const Eigen::Vector2d b = SampleBarycentric(f.samples_per_side, j);
+  return f.a_m + b.x() * f.edge1_m + b.y() * f.edge2_m;
 }
 
 }  // namespace nook::evaluation

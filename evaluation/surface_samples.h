@@ -1,6 +1,8 @@
-// Surface samples of the proxy for the evaluation: a fixed, deterministic, stratified set of points
-// per triangle (so a large triangle that is partly hidden is measured fairly), and spatial clusters
-// of triangles so that each view only touches the part of the mesh inside its frustum.
+// Surface elements of the proxy for the evaluation: each triangle is split into k x k congruent
+// sub-triangles of equal area, and the centroid of each is its sample. Coverage is decided per
+// element (a large triangle is as covered as the share of its elements that are), deterministic
+// and area-weighted. Also spatial clusters of triangles, so that each view only touches the part of
+// the mesh inside its frustum.
 #pragma once
 
 #include <Eigen/Core>
@@ -12,8 +14,9 @@
 
 namespace nook::evaluation {
 
-// Largest subdivision per triangle side: at most kMaxSamplesPerSide^2 = 1024 samples per triangle.
-constexpr int kMaxSamplesPerSide = 32;
+// Largest subdivision per triangle side: at most kMaxSamplesPerSide^2 = 4096 elements per triangle
+// (a 4,000 m^2 LoD2 roof triangle gets elements of ~1 m^2; see docs/evaluation.md for the bound).
+constexpr int kMaxSamplesPerSide = 64;
 
 // Samples on a triangle of `area_m2` at `samples_per_m2`: the triangle is split into k x k congruent
 // sub-triangles (k = ceil(sqrt(area * density)), 1 <= k <= kMaxSamplesPerSide) and each sample is a
@@ -86,13 +89,21 @@ struct SurfaceModel {
   std::vector<int> slot;              // per mesh triangle: its index in frames
   TriangleClusters clusters;
   int64_t total_samples = 0;
-  // Per mesh triangle: the exposed fraction of its samples (exposure.h); empty until computed.
-  std::vector<float> exposed;
+  // Per mesh triangle t: its elements are numbered element_begin[t] .. element_begin[t] + k^2 - 1
+  // (mesh triangle order; size triangles + 1).
+  std::vector<uint32_t> element_begin;
+  // Per element: 1 when it is open to the outside (exposure.h); empty until computed (all open).
+  std::vector<uint8_t> exposed;
   int NumTriangles() const { return static_cast<int>(frames.size()); }
   const TriangleFrame& Frame(int triangle) const { return frames[slot[triangle]]; }
+  bool Exposed(int64_t element) const { return exposed.empty() || exposed[element] != 0; }
+  // The centre (sample) of element j of mesh triangle t.
+  Eigen::Vector3d ElementCentre(int triangle, int j) const;
 };
 
-// Builds frames and clusters (TBB-parallel, deterministic).
+// Builds frames and clusters (TBB-parallel, deterministic). Throws InputError when the elements
+// would number more than kMaxElements.
+constexpr int64_t kMaxElements = 100'000'000;
 SurfaceModel BuildSurfaceModel(const Mesh& mesh, double samples_per_m2, int cluster_size = 64);
 
 }  // namespace nook::evaluation

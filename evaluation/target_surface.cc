@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/mesh_io.h"
 #include "core/pose.h"
+#include "evaluation/terrain.h"
 
 namespace nook::evaluation {
 namespace {
@@ -103,9 +104,18 @@ nlohmann::ordered_json TargetSelection::ToJson() const {
 
 TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<PhotographicObjectSpec>& objects,
                                   const Plan& plan, const TargetSelection& selection,
-                                  const TargetRuleOptions& options) {
+                                  const TargetRuleOptions& options, const SurfaceModel* model) {
   TargetSurface target;
   const int n = mesh.NumTriangles();
+  const Terrain terrain = DetectTerrain(mesh);
+  target.terrain = terrain.mask;
+  // Elements taken per object: whole triangles for the triangle rules, some for points and lines.
+  std::vector<uint8_t> elements;
+  if (model != nullptr) elements.assign(model->total_samples, 0);
+  auto take_whole = [&](const std::vector<int>& triangles) {
+    if (model == nullptr) return;
+    for (int t : triangles) std::fill(elements.begin() + model->element_begin[t], elements.begin() + model->element_begin[t + 1], 1);
+  };
   Eigen::Vector3d bounds_lo, bounds_hi;
   MeshBounds(mesh, &bounds_lo, &bounds_hi);
   auto faces_down = [&](int t) { return mesh.FaceNormal(t).z() < options.down_facing_nz; };
@@ -190,27 +200,52 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
           }
         }
       }
+      // A point is in the target when it lies within an aim's radius and faces its camera.
+      auto aimed_at = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& normal) {
+        for (const Aim& aim : aims) {
+          if ((x - aim.target).norm() > aim.radius) continue;
+          if (aim.facing && normal.dot(aim.from - x) <= 0) continue;
+          return true;
+        }
+        return false;
+      };
+      double max_radius = 0;
+      for (const Aim& aim : aims) max_radius = std::max(max_radius, aim.radius);
       for (int t = 0; t < n; ++t) {
-        const Eigen::Vector3d c = mesh.TriangleCentroid(t);
         const Eigen::Vector3d normal = mesh.FaceNormal(t);
         if (normal.isZero() || faces_down(t)) continue;
-        for (const Aim& aim : aims) {
-          if ((c - aim.target).norm() > aim.radius) continue;
-          if (aim.facing && normal.dot(aim.from - c) <= 0) continue;
-          tris.push_back(t);
-          break;
+        if (model == nullptr) {
+          if (aimed_at(mesh.TriangleCentroid(t), normal)) tris.push_back(t);
+          continue;
         }
+        // Element by element (a large wall triangle holds the footprint of many points); triangles
+        // farther than the largest radius from every aim are skipped by their bounding sphere.
+        const TriangleFrame& f = model->Frame(t);
+        const double reach = std::max({(f.a_m - f.centroid_m).norm(), (f.a_m + f.edge1_m - f.centroid_m).norm(),
+                                       (f.a_m + f.edge2_m - f.centroid_m).norm()}) + max_radius;
+        bool near = false;
+        for (const Aim& aim : aims) near = near || (aim.target - f.centroid_m).norm() <= reach;
+        if (!near) continue;
+        const int k = f.samples_per_side;
+        bool any = false;
+        for (int j = 0; j < k * k; ++j) {
+          if (!aimed_at(k == 1 ? f.centroid_m : model->ElementCentre(t, j), normal)) continue;
+          elements[model->element_begin[t] + j] = 1;
+          any = true;
+        }
+        if (any) tris.push_back(t);
       }
       object.rule = "surface within " + Fmt(fraction) + " x footprint of the points its viewpoints aim at, facing them";
     } else {  // auto: what the planner extracted is not in plan.json; use its region
       for (int t = 0; t < n; ++t) {
-        if (mesh.FaceNormal(t).isZero() || faces_down(t)) continue;
+        if (mesh.FaceNormal(t).isZero() || faces_down(t) || terrain.mask[t]) continue;
         if (!spec.region_m.empty() && !PointInPolygon(mesh.TriangleCentroid(t).head<2>(), spec.region_m)) continue;
         tris.push_back(t);
       }
-      object.rule = spec.region_m.empty() ? "auto: every triangle not facing down"
-                                          : "auto: triangles in its region, not facing down";
+      object.rule = spec.region_m.empty() ? "auto: every triangle not facing down, not terrain"
+                                          : "auto: triangles in its region, not facing down, not terrain";
     }
+    if (spec.type != ObjectType::kLine && spec.type != ObjectType::kPoint) take_whole(tris);
     object.face.assign(tris.size(), -1);
     if (spec.type == ObjectType::kBody) {
       for (size_t i = 0; i < tris.size(); ++i) {
@@ -248,6 +283,12 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
       if (selection.normal && normal.dot(selection.normal->normalized()) < cos_max) continue;
       target.mask[t] = 1;
     }
+    std::vector<int> selected;
+    for (int t = 0; t < n; ++t) {
+      if (target.mask[t]) selected.push_back(t);
+    }
+    elements.assign(elements.size(), 0);
+    take_whole(selected);
     target.rule = "selection";
     target.rule_json = {{"mode", "selection"}, {"selection", selection.ToJson()}};
   } else if (!objects.empty()) {
@@ -259,10 +300,21 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
     for (const ObjectTarget& object : target.objects) rules.push_back({{"object", object.object}, {"rule", object.rule}});
     target.rule_json = {{"mode", "objects"}, {"objects", rules}};
   } else {
-    for (int t = 0; t < n; ++t) target.mask[t] = !mesh.FaceNormal(t).isZero() && !faces_down(t);
+    std::vector<int> all;
+    for (int t = 0; t < n; ++t) {
+      target.mask[t] = !mesh.FaceNormal(t).isZero() && !faces_down(t) && !terrain.mask[t];
+      if (target.mask[t]) all.push_back(t);
+    }
+    take_whole(all);
     target.rule = "all";
-    target.rule_json = {{"mode", "all"}, {"rule", "every triangle that does not face down (no objects)"}};
+    target.rule_json = {{"mode", "all"}, {"rule", "every triangle that does not face down and is not terrain (no objects)"}};
   }
+  if (model != nullptr) target.element_mask = std::move(elements);
+  target.rule_json["terrain"] = {
+      {"rule", "up-facing surface connected over shared corners, reaching the base of the scene and spanning half "
+               "its extent: context, a target only when an object or evaluation.target selects it"},
+      {"triangles", terrain.triangles},
+      {"area_m2", terrain.area_m2}};
   nlohmann::ordered_json options_json = {{"plane_distance_m", options.plane_distance_m},
                                          {"plane_max_angle_deg", options.plane_max_angle_deg},
                                          {"region_margin_m", options.region_margin_m},

@@ -11,6 +11,7 @@
 #include "core/mesh.h"
 #include "core/mission.h"
 #include "core/plan.h"
+#include "evaluation/surface_samples.h"
 
 namespace nook::evaluation {
 
@@ -49,16 +50,23 @@ struct ObjectTarget {
 struct TargetSurface {
   std::vector<ObjectTarget> objects;
   std::vector<uint8_t> mask;  // per mesh triangle: 1 when in the mission-level target
+  // Per element (SurfaceModel::element_begin numbering), 1 for the elements of target triangles
+  // that are target: a point's or line's footprint takes part of a large triangle. Empty when
+  // selected without a surface model (whole triangles).
+  std::vector<uint8_t> element_mask;
+  std::vector<uint8_t> terrain;  // per mesh triangle: 1 when terrain (terrain.h), context only
   std::string rule;           // "objects", "selection" or "all (no objects)"
   nlohmann::ordered_json rule_json;
 };
 
 // Per-object targets from the mission's objects (and the plan's viewpoints for lines and points);
 // the mission-level mask is their union, or `selection` when it is not empty. A mission without
-// objects (a bare plan) targets every triangle that does not face down.
+// objects (a bare plan) targets every triangle that does not face down and is not terrain; `auto`
+// objects leave the terrain out too. With `model`, points and lines select surface elements (the
+// footprint around what they aim at), else triangles by centroid.
 TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<PhotographicObjectSpec>& objects,
                                   const Plan& plan, const TargetSelection& selection,
-                                  const TargetRuleOptions& options);
+                                  const TargetRuleOptions& options, const SurfaceModel* model = nullptr);
 
 // Point-in-polygon (even-odd) and distance to a polygon's boundary, XY.
 bool PointInPolygon(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& polygon);

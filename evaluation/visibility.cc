@@ -43,6 +43,7 @@ struct Candidate {
 struct Scratch {
   std::array<std::vector<float>, 7> ray_arrays;  // origin x y z, direction x y z, t_far
   std::vector<float> magnification;  // image px per m^2 of surface, per ray
+  std::vector<uint16_t> ray_sample;  // the sample index of each ray within its triangle
   std::vector<uint8_t> occluded;
   std::vector<Candidate> candidates;
   // Per-triangle temporaries of one cluster (pinhole loop): state (0 back-facing, 1 centroid not
@@ -62,6 +63,7 @@ struct Scratch {
     const size_t size = std::max(needed, 2 * magnification.size());
     for (std::vector<float>& array : ray_arrays) array.resize(size);
     magnification.resize(size);
+    ray_sample.resize(size);
   }
   // Where rays go (after Reserve): origin x y z, direction x y z, t_far, magnification.
   struct RayOutputs {
@@ -80,7 +82,8 @@ struct Scratch {
 };
 
 struct BlockResult {
-  std::vector<Observation> observations;
+  std::vector<Observation> observations;  // masks index into sample_masks below until merged
+  std::vector<uint64_t> sample_masks;
   int64_t rays = 0;
   int64_t samples_tested = 0;
 };
@@ -107,8 +110,8 @@ struct VisibilityEvaluator::Impl {
   // splits into enough tasks to balance the cores (the results do not depend on it: blocks are
   // concatenated in cluster order).
   int clusters_per_task = 1;
-  // Per samples-per-side k: seen samples a view needs, max(1, ceil(min_visible_fraction k^2)).
-  std::array<int, kMaxSamplesPerSide + 1> needed_samples{};
+  // A sample is at the GSD limit when its magnification (image px per m^2) is at least this.
+  float min_magnification = 0.0f;
   // A group of views evaluated in one parallel loop: per view its constants, per (view, block)
   // whether the block's sphere passed and what it produced (index view * num_blocks + block).
   struct ViewConstants {
@@ -144,9 +147,10 @@ struct VisibilityEvaluator::Impl {
   Impl(const RayCaster& c, const SurfaceModel& m, const Camera& cam, const VisibilityOptions& o)
       : caster(c), model(m), camera(cam), options(o) {
     constexpr int kMinTasksPerView = 64;
-    for (int k = 1; k <= kMaxSamplesPerSide; ++k) {
-      needed_samples[k] = std::max(1, static_cast<int>(std::ceil(options.min_visible_fraction * (k * k) - 1e-9)));
-    }
+    // Rounded down (float), so that a sample exactly at the limit counts.
+    min_magnification = options.gsd_limit_m > 0 && std::isfinite(options.gsd_limit_m)
+                            ? static_cast<float>(1.0 / (options.gsd_limit_m * options.gsd_limit_m) * (1 - 1e-6))
+                            : 0.0f;
     clusters_per_task = std::clamp(model.clusters.NumClusters() / kMinTasksPerView, 1, std::max(1, options.clusters_per_task));
     const TriangleClusters& clusters = model.clusters;
     cone_sin_cos.resize(clusters.NumClusters());
@@ -301,6 +305,7 @@ struct VisibilityEvaluator::Impl {
       dz[r] = static_cast<float>(direction.z());
       tf[r] = ray_end;
       magnification[r] = static_cast<float>(Magnification(m, xc.z(), tc1, tc2));
+      s.ray_sample[r] = static_cast<uint16_t>(j);
     }
     *in_view_out = in_view;
     const Eigen::Vector3d to_centroid = center_m - f.centroid_m;
@@ -385,9 +390,10 @@ struct VisibilityEvaluator::Impl {
         EmitAllSamples(samples, table.b1.data(), table.b2.data(), p, r.edge1, r.edge2, view.center, ac[2], e1c[2],
                        e2c[2], magnification_scale, ray_end, ox + n, oy + n, oz + n, dx + n, dy + n, dz + n, tf + n,
                        magnification + n);
+        for (int j = 0; j < samples; ++j) s.ray_sample[n + j] = static_cast<uint16_t>(j);
         *in_view_out = samples;
         s.num_rays += samples;
-        if (samples >= needed_samples[k]) *cos_incidence = CentroidCosIncidence(r, ax, ay, az, n_dot);
+        *cos_incidence = CentroidCosIncidence(r, ax, ay, az, n_dot);
         return true;
       }
       // Every corner beyond one frustum side plane (or behind the camera): no sample in the image.
@@ -449,11 +455,12 @@ struct VisibilityEvaluator::Impl {
       dz[n] = -wz;
       tf[n] = ray_end;
       magnification[n] = sample_magnification[j];
+      s.ray_sample[n] = static_cast<uint16_t>(j);
       ++n;
     }
     *in_view_out = in_view;
     // Only a candidate needs its centroid's incidence.
-    if (n - s.num_rays >= needed_samples[k]) *cos_incidence = CentroidCosIncidence(r, ax, ay, az, n_dot);
+    if (n > s.num_rays) *cos_incidence = CentroidCosIncidence(r, ax, ay, az, n_dot);
     s.num_rays = n;
     return true;
   }
@@ -530,18 +537,16 @@ struct VisibilityEvaluator::Impl {
         make_room();
         if (!tested) continue;
         samples_tested += k * k;
-        const int needed = needed_samples[k];
         const int rays = s.num_rays - n;
-        if (rays < needed) {
-          // Enough samples in the image but too few at an acceptable incidence: "too oblique".
-          if (in_view >= needed) CountOblique(record.triangle);
-          continue;  // (its rays are dropped: n stays)
-        }
+        // Samples in the image and in range but beyond the incidence limit: "too oblique" for
+        // those of them no view sees.
+        if (in_view > rays) CountOblique(record.triangle);
+        if (rays == 0) continue;
         s.candidates.push_back({record.triangle, n, rays, k, cos_incidence});
         n = s.num_rays;
         continue;
       }
-      // One sample, the centroid (a view needs it: needed_samples[1] = 1).
+      // One sample, the centroid.
       ++samples_tested;
       const int centroid_state = state[j] & ~kSphereOutside;
       if (centroid_state == 2) CountOblique(arrays.triangle[i]);
@@ -555,6 +560,7 @@ struct VisibilityEvaluator::Impl {
       out[5][n] = czw - oz;
       out[6][n] = ray_end;
       out[7][n] = magnifications[j];
+      s.ray_sample[n] = 0;
       s.candidates.push_back({arrays.triangle[i], n, 1, 1, n_dots[j] / distances[j], gsds[j]});
       ++n;
     }
@@ -568,6 +574,7 @@ struct VisibilityEvaluator::Impl {
     const PinholeView& view = constants.pinhole;
     const uint32_t view_index = constants.index;
     result.observations.clear();
+    result.sample_masks.clear();
     result.rays = 0;
     result.samples_tested = 0;
     Scratch& s = scratch.local();
@@ -606,14 +613,9 @@ struct VisibilityEvaluator::Impl {
         if (!ExactTriangle(f, camera_from_world, center_m, s, &in_view, &cos_incidence)) continue;
         const int k = f.samples_per_side;
         result.samples_tested += k * k;
-        const int needed = needed_samples[k];
         const int count = s.num_rays - ray_begin;
-        if (count < needed) {
-          // Enough samples in the image but too few at an acceptable incidence: "too oblique".
-          if (in_view >= needed) CountOblique(static_cast<uint32_t>(f.triangle));
-          s.num_rays = ray_begin;
-          continue;
-        }
+        if (in_view > count) CountOblique(static_cast<uint32_t>(f.triangle));  // as in PinholeCluster
+        if (count == 0) continue;
         candidates.push_back({static_cast<uint32_t>(f.triangle), ray_begin, count, k, cos_incidence});
       }
     }
@@ -632,18 +634,36 @@ struct VisibilityEvaluator::Impl {
         }
         continue;
       }
-      int visible = 0;
+      const int k = candidate.samples_per_side, samples = k * k;
+      int visible = 0, at_gsd = 0;
       double magnification = 0.0;
-      for (int j = candidate.ray_begin; j < candidate.ray_begin + candidate.ray_count; ++j) {
+      const int ray_end = candidate.ray_begin + candidate.ray_count;
+      for (int j = candidate.ray_begin; j < ray_end; ++j) {
         if (s.occluded[j]) continue;
         ++visible;
         magnification += s.magnification[j];
+        at_gsd += s.magnification[j] >= min_magnification;
       }
-      if (visible < needed_samples[candidate.samples_per_side] || !(magnification > 0)) continue;
+      if (visible == 0 || !(magnification > 0)) continue;
+      uint32_t masks = kWholeTriangle;
+      if (k > 1 && (visible < samples || at_gsd < samples)) {
+        // Which samples: bit sets, seen then at the GSD (indices local to this block until merged).
+        const int words = MaskWords(k);
+        masks = static_cast<uint32_t>(result.sample_masks.size());
+        result.sample_masks.resize(result.sample_masks.size() + 2 * words, 0);
+        uint64_t* seen = result.sample_masks.data() + masks;
+        for (int j = candidate.ray_begin; j < ray_end; ++j) {
+          if (s.occluded[j]) continue;
+          const int sample = s.ray_sample[j];
+          const uint64_t bit = uint64_t{1} << (sample & 63);
+          seen[sample >> 6] |= bit;
+          if (s.magnification[j] >= min_magnification) seen[words + (sample >> 6)] |= bit;
+        }
+      }
       // A_world / A_px = (visible * A/n) / (sum magnification * A/n).
       result.observations.push_back({candidate.triangle, view_index,
                                      static_cast<float>(std::sqrt(visible / magnification)),
-                                     candidate.cos_incidence});
+                                     candidate.cos_incidence, masks});
     }
   }
 };
@@ -654,7 +674,7 @@ VisibilityEvaluator::VisibilityEvaluator(const RayCaster& caster, const SurfaceM
   NOOK_CHECK(model.NumTriangles() == caster.mesh().NumTriangles())
       << "surface model of " << model.NumTriangles() << " triangles for a mesh of " << caster.mesh().NumTriangles();
   NOOK_CHECK(options.clusters_per_task >= 1);
-  NOOK_CHECK(options.min_visible_fraction > 0 && options.min_visible_fraction <= 1);
+  NOOK_CHECK(options.gsd_limit_m > 0) << "GSD limit " << options.gsd_limit_m;
 }
 
 VisibilityEvaluator::~VisibilityEvaluator() = default;
@@ -746,7 +766,16 @@ void VisibilityEvaluator::EvaluateViews(std::span<const CameraPose> poses, uint3
     ReserveForViews(observations, log_size_before, added, views_merged + count, num_views, views_merged == 0);
     AdviseHugePagesOnce(observations, &impl.advised_log);
     for_each_result(group, [&](const BlockResult& result) {
+      const size_t first_observation = observations.size();
       observations.insert(observations.end(), result.observations.begin(), result.observations.end());
+      if (!result.sample_masks.empty()) {
+        const uint64_t base = log->sample_masks.size();
+        NOOK_CHECK(base + result.sample_masks.size() < kWholeTriangle) << "sample masks beyond 2^32 words";
+        for (size_t i = first_observation; i < observations.size(); ++i) {
+          if (observations[i].masks != kWholeTriangle) observations[i].masks += static_cast<uint32_t>(base);
+        }
+        log->sample_masks.insert(log->sample_masks.end(), result.sample_masks.begin(), result.sample_masks.end());
+      }
       log->rays += result.rays;
       log->samples_tested += result.samples_tested;
     });

@@ -42,14 +42,17 @@ Rgb ViewsColor(const TriangleMetrics& m) {
 
 Rgb CoveredColor(const TriangleMetrics& m, bool in_target) {
   if (!in_target) return {205, 205, 205};
-  return m.covered() ? Rgb{40, 180, 70} : Rgb{215, 40, 35};
+  // Blended by the covered share of its target elements: a large triangle half covered is amber.
+  const double f = m.target_elements > 0 ? static_cast<double>(m.elements_by_reason[0]) / m.target_elements : 0.0;
+  auto mix = [f](int uncovered, int covered) { return static_cast<uint8_t>(std::lround(uncovered + f * (covered - uncovered))); };
+  return {mix(215, 40), mix(40, 180), mix(35, 70)};
 }
 
 std::string TrianglesCsv(const Mesh& mesh, const Evaluation& e) {
   std::string out =
       "triangle,group,material,area_m2,centroid_x_m,centroid_y_m,centroid_z_m,normal_x,normal_y,normal_z,target,"
       "views,gsd_views,oblique_views,best_gsd_m,median_gsd_m,min_incidence_deg,max_parallax_deg,gsd_parallax_deg,"
-      "reconstructability,covered,reason\n";
+      "reconstructability,covered,reason,exposed_fraction,covered_fraction\n";
   char line[512];
   for (int t = 0; t < mesh.NumTriangles(); ++t) {
     const TriangleMetrics& m = e.triangles[t];
@@ -62,11 +65,11 @@ std::string TrianglesCsv(const Mesh& mesh, const Evaluation& e) {
       *s = quoted + "\"";
     }
     std::snprintf(line, sizeof line,
-                  "%d,%s,%s,%.6g,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%d,%d,%d,%d,%.6g,%.6g,%.3f,%.3f,%.3f,%.5g,%d,%s\n", t,
+                  "%d,%s,%s,%.6g,%.4f,%.4f,%.4f,%.5f,%.5f,%.5f,%d,%d,%d,%d,%.6g,%.6g,%.3f,%.3f,%.3f,%.5g,%d,%s,%.5g,%.5g\n", t,
                   group.c_str(), material.c_str(), e.areas_m2[t], c.x(), c.y(), c.z(), n.x(), n.y(), n.z(),
                   static_cast<int>(e.target.mask[t]), m.views, m.gsd_views, m.oblique_views, m.best_gsd_m,
                   m.median_gsd_m, m.min_incidence_deg, m.max_parallax_deg, m.gsd_parallax_deg, m.reconstructability,
-                  m.covered() ? 1 : 0, UncoveredReasonName(m.reason));
+                  m.covered() ? 1 : 0, UncoveredReasonName(m.reason), m.TargetShare(), m.CoveredShare());
     out += line;
   }
   return out;
@@ -80,7 +83,7 @@ std::string CoveragePly(const Mesh& mesh, const Evaluation& e) {
                 "element vertex %d\nproperty float x\nproperty float y\nproperty float z\nelement face %d\n"
                 "property list uchar int vertex_indices\nproperty uchar red\nproperty uchar green\nproperty uchar "
                 "blue\nproperty int views\nproperty float gsd_m\nproperty float median_gsd_m\nproperty uchar "
-                "covered\nproperty uchar target\nproperty uchar reason\nend_header\n",
+                "covered\nproperty uchar target\nproperty uchar reason\nproperty float covered_fraction\nend_header\n",
                 e.criteria.target_gsd_m, mesh.origin_m.x(), mesh.origin_m.y(), mesh.origin_m.z(), mesh.NumVertices(),
                 mesh.NumTriangles());
   std::string out = header;
@@ -102,6 +105,7 @@ std::string CoveragePly(const Mesh& mesh, const Evaluation& e) {
     Append(&out, static_cast<uint8_t>(m.covered() ? 1 : 0));
     Append(&out, static_cast<uint8_t>(e.target.mask[t]));
     Append(&out, static_cast<uint8_t>(m.reason));
+    Append(&out, static_cast<float>(m.CoveredShare()));
   }
   return out;
 }

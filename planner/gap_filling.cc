@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <queue>
+#include <unordered_map>
 #include <string>
 
 #include "core/error.h"
@@ -21,19 +22,23 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 double DegToRad(double deg) { return deg * kPi / 180.0; }
 
-// What a triangle has so far: the directions (triangle -> camera) of the views that see it at the
-// GSD limit. Capped: beyond a handful the parallax test is long settled.
-constexpr size_t kMaxDirections = 8;
+// What an open surface element (evaluation/surface_samples.h) has so far: the directions
+// (element -> camera) of the views that see it at the GSD limit. Capped: beyond a handful the
+// parallax test is long settled.
+constexpr size_t kMaxDirections = 4;
 
-// A fixed-size list: the greedy scoring copies states by the million.
-struct TriangleState {
+// Fixed size: the greedy scoring copies states by the million.
+struct ElementState {
+  Eigen::Vector3f position;  // the element's centre, relative to the mesh origin
   std::array<Eigen::Vector3f, kMaxDirections> directions;
-  int count = 0;
+  uint8_t count = 0;
+  bool open = false;  // a target element not yet covered
 };
 
-// How far a triangle is towards covered, 0..1: each view at the GSD counts 1 / min_views; views
+// How far an element is towards covered, 0..1: each view at the GSD counts 1 / min_views; views
 // enough but too little parallax stop just short of 1.
-double Progress(const TriangleState& state, int min_views, double min_cos_parallax) {
+double Progress(const ElementState& state, int min_views, double min_cos_parallax) {
+  if (!state.open) return 1.0;
   if (state.count == 0) return 0.0;
   if (state.count < min_views) return static_cast<double>(state.count) / min_views;
   if (min_views <= 1) return 1.0;
@@ -45,20 +50,21 @@ double Progress(const TriangleState& state, int min_views, double min_cos_parall
   return (min_views - 0.5) / min_views;
 }
 
-void AddDirection(TriangleState* state, const Eigen::Vector3f& direction) {
-  if (state->count < static_cast<int>(kMaxDirections)) state->directions[state->count++] = direction;
+void AddDirection(ElementState* state, const Eigen::Vector3f& direction) {
+  if (state->count < kMaxDirections) state->directions[state->count++] = direction;
 }
 
 struct Patch {
-  int object = -1;               // the object whose target holds the seed triangle
-  Eigen::Vector3d aim_m;         // a triangle centroid of the patch near its area centre
+  int object = -1;               // the object whose target holds the seed element
+  Eigen::Vector3d aim_m;         // an element centre of the patch near its area centre
   Eigen::Vector3d normal;        // area-weighted mean normal (unit)
 };
 
 struct Candidate {
   Viewpoint viewpoint;
+  Eigen::Vector3f position_local;  // viewpoint.position_m relative to the mesh origin
   int object = -1;
-  std::vector<std::pair<uint32_t, Eigen::Vector3f>> gains;  // uncovered target triangle, direction
+  std::vector<uint32_t> gains;  // states (open elements) it sees at the GSD limit
 };
 
 // Orthonormal tangents of `n`: t1 horizontal where n is not vertical.
@@ -87,11 +93,11 @@ class GapFiller {
     options_in.spec = mission.evaluation;
     options_in.show_progress = false;
     eval_options_ = evaluation::ResolveOptions(*plan, options_in);
-    report_visible_fraction_ = eval_options_.visibility.min_visible_fraction;
-    // Coverage counts only views at the GSD limit or finer, and a view's GSD at a point is at
-    // least its depth / f_px, the depth at least the distance times the cosine of the image's
-    // half-diagonal field of view: views farther than that cannot count, so neither the plan's
-    // nor a candidate's are traced beyond it (a district's views otherwise reach 10 d).
+    // Coverage counts only views at the GSD limit or finer. A sample's GSD in a pinhole view is
+    // sqrt(z^3 / (fx fy n.(C - X))) >= (distance / f) cos^1.5 of its off-axis angle (z = distance x
+    // cos, n.(C - X) <= distance), the angle at most the image's half-diagonal: views farther than
+    // that cannot count, so neither the plan's nor a candidate's are traced beyond it (a
+    // district's views otherwise reach 10 d).
     const Camera& camera = plan->camera;
     double corner = 0.0;
     for (double u : {0.0, static_cast<double>(camera.width_px)}) {
@@ -100,12 +106,10 @@ class GapFiller {
       }
     }
     const double gsd_limit = (1.0 + eval_options_.spec.gsd_tolerance) * plan->requirements.gsd_m;
-    const double reach = 1.05 * gsd_limit * std::max(camera.FxPx(), camera.FyPx()) * std::sqrt(1.0 + corner * corner);
+    const double reach = 1.05 * gsd_limit * std::max(camera.FxPx(), camera.FyPx()) * std::pow(1.0 + corner * corner, 0.75);
     eval_options_.visibility.max_range_m = std::min(eval_options_.visibility.max_range_m, reach);
-    eval_options_.visibility.min_visible_fraction =
-        std::max(eval_options_.visibility.min_visible_fraction, options.min_visible_fraction);
     model_ = evaluation::BuildSurfaceModel(mesh, eval_options_.spec.samples_per_m2);
-    model_.exposed = evaluation::ExposedFractions(model_, caster);
+    model_.exposed = evaluation::ExposedElements(model_, caster);
   }
 
   GapFillingReport Run() {
@@ -121,7 +125,7 @@ class GapFiller {
 
     for (int round = 0; round < options_.max_rounds && report.viewpoints_added < budget; ++round) {
       InitialiseState(current, log);
-      const std::vector<Patch> patches = FindPatches(current);
+      const std::vector<Patch> patches = FindPatches();
       if (patches.empty()) break;
       std::vector<Candidate> candidates = MakeCandidates(patches);
       report.candidates_tried += static_cast<int>(candidates.size());
@@ -147,36 +151,58 @@ class GapFiller {
   }
 
  private:
-  // Metrics of the observations (traced at the planning fraction); the target is the report's
-  // (unexposed triangles judged at its fraction).
+  // Coverage as `nook evaluate` measures it: the same elements, visibility and rule (views beyond
+  // the reach above only add to view counts, never to coverage).
   evaluation::Evaluation Evaluate(const evaluation::ObservationLog& log) const {
-    evaluation::EvaluateOptions options = eval_options_;
-    options.visibility.min_visible_fraction = report_visible_fraction_;
-    return evaluation::EvaluateObservations(*plan_, mesh_, model_, log, objects_, options);
+    return evaluation::EvaluateObservations(*plan_, mesh_, model_, log, objects_, eval_options_);
   }
 
-  double GsdLimit(const evaluation::Evaluation& e) const {
-    return (1.0 + e.criteria.gsd_tolerance) * e.criteria.target_gsd_m;
+  Eigen::Vector3f Local(const Eigen::Vector3d& p) const { return (p - model_.local_origin_m).cast<float>(); }
+
+  // The states of `o`'s triangle's elements that the view sees at the GSD limit and are open.
+  template <typename Visit>
+  void ForOpenElementsAtGsd(const evaluation::ObservationLog& log, const evaluation::Observation& o, Visit&& visit) const {
+    const int32_t first = state_first_[o.triangle];
+    if (first < 0) return;
+    const int k = model_.Frame(o.triangle).samples_per_side;
+    for (int j = 0; j < k * k; ++j) {
+      if (!state_[first + j].open || !evaluation::SightOf(log, o, k, j, gsd_limit_).at_gsd) continue;
+      visit(static_cast<uint32_t>(first + j));
+    }
   }
 
-  // Target triangles not yet covered, and what every triangle has from the plan's views.
+  // Target elements not yet covered (as the evaluation says), and what each has from the plan's
+  // views. States exist for every element of a triangle with an open element.
   void InitialiseState(const evaluation::Evaluation& e, const evaluation::ObservationLog& log) {
     const int n = mesh_.NumTriangles();
-    open_.assign(n, 0);
-    for (int t = 0; t < n; ++t) {
-      if (e.target.mask[t] && !e.triangles[t].covered() && e.areas_m2[t] > 0) open_[t] = 1;
-    }
-    state_.assign(n, TriangleState());
-    const std::vector<Eigen::Vector3d> centers = evaluation::ViewCenters(*plan_);
-    const double limit = GsdLimit(e);
-    for (const evaluation::Observation& o : log.observations) {
-      if (!open_[o.triangle] || o.gsd_m > limit) continue;
-      const Eigen::Vector3d to_camera = centers[o.view] - model_.Frame(o.triangle).centroid_m;
-      AddDirection(&state_[o.triangle], to_camera.normalized().cast<float>());
-    }
+    gsd_limit_ = e.criteria.GsdLimitM();
     min_views_ = e.criteria.min_views;
     min_cos_parallax_ = std::cos(DegToRad(e.criteria.min_parallax_deg));
-    gsd_limit_ = limit;
+    state_first_.assign(n, -1);
+    state_.clear();
+    state_triangle_.clear();
+    for (int t = 0; t < n; ++t) {
+      if (!e.target.mask[t] || !(e.areas_m2[t] > 0)) continue;
+      const uint32_t first = model_.element_begin[t], count = model_.element_begin[t + 1] - first;
+      bool any = false;
+      for (uint32_t j = 0; j < count && !any; ++j) any = IsOpen(e.element_reasons[first + j]);
+      if (!any) continue;
+      state_first_[t] = static_cast<int32_t>(state_.size());
+      for (uint32_t j = 0; j < count; ++j) {
+        ElementState state;
+        state.position = Local(model_.ElementCentre(t, static_cast<int>(j)));
+        state.open = IsOpen(e.element_reasons[first + j]);
+        state_.push_back(state);
+        state_triangle_.push_back(t);
+      }
+    }
+    const std::vector<Eigen::Vector3d> centers = evaluation::ViewCenters(*plan_);
+    for (const evaluation::Observation& o : log.observations) {
+      const Eigen::Vector3f center = Local(centers[o.view]);
+      ForOpenElementsAtGsd(log, o, [&](uint32_t i) {
+        AddDirection(&state_[i], (center - state_[i].position).normalized());
+      });
+    }
     object_of_.assign(n, -1);
     for (const evaluation::ObjectTarget& object : e.target.objects) {
       for (int t : object.triangles) {
@@ -185,46 +211,80 @@ class GapFiller {
     }
   }
 
-  // Seeds in order of area (ties by index); a patch takes the open triangles near its seed whose
-  // normals agree with it.
-  std::vector<Patch> FindPatches(const evaluation::Evaluation& e) const {
-    std::vector<int> open;
-    for (int t = 0; t < mesh_.NumTriangles(); ++t) {
-      if (open_[t]) open.push_back(t);
+  static bool IsOpen(uint8_t reason) {
+    return reason != evaluation::kUnexposedElement && reason != static_cast<uint8_t>(evaluation::UncoveredReason::kCovered);
+  }
+
+  double ElementArea(uint32_t state) const {
+    const evaluation::TriangleFrame& f = model_.Frame(state_triangle_[state]);
+    return f.area_m2 / (f.samples_per_side * f.samples_per_side);
+  }
+
+  // Seeds in order of area (ties by element order); a patch takes the open elements near its seed
+  // whose normals agree with it (a uniform grid of the patch radius finds them).
+  std::vector<Patch> FindPatches() const {
+    std::vector<uint32_t> open;
+    for (uint32_t i = 0; i < state_.size(); ++i) {
+      if (state_[i].open) open.push_back(i);
     }
-    std::stable_sort(open.begin(), open.end(), [&](int a, int b) { return e.areas_m2[a] > e.areas_m2[b]; });
+    std::stable_sort(open.begin(), open.end(), [&](uint32_t a, uint32_t b) { return ElementArea(a) > ElementArea(b); });
     const double radius = options_.patch_radius_fraction * mission_.camera.height_px * plan_->requirements.gsd_m;
     const double min_cos = std::cos(DegToRad(options_.patch_max_angle_deg));
-    std::vector<uint8_t> taken(mesh_.NumTriangles(), 0);
+    auto cell_of = [radius](const Eigen::Vector3f& p) {
+      return Eigen::Vector3i(static_cast<int>(std::floor(p.x() / radius)), static_cast<int>(std::floor(p.y() / radius)),
+                             static_cast<int>(std::floor(p.z() / radius)));
+    };
+    auto key = [](const Eigen::Vector3i& c) {
+      return (static_cast<uint64_t>(static_cast<uint32_t>(c.x()) & 0x1FFFFF) << 42) |
+             (static_cast<uint64_t>(static_cast<uint32_t>(c.y()) & 0x1FFFFF) << 21) |
+             static_cast<uint64_t>(static_cast<uint32_t>(c.z()) & 0x1FFFFF);
+    };
+    std::unordered_map<uint64_t, std::vector<uint32_t>> grid;
+    for (uint32_t i : open) grid[key(cell_of(state_[i].position))].push_back(i);
+    std::vector<uint8_t> taken(state_.size(), 0);
     std::vector<Patch> patches;
-    for (int seed : open) {
+    for (uint32_t seed : open) {
       if (taken[seed]) continue;
       if (static_cast<int>(patches.size()) >= options_.max_patches_per_round) break;
-      const evaluation::TriangleFrame& s = model_.Frame(seed);
+      const Eigen::Vector3f seed_position = state_[seed].position;
+      const Eigen::Vector3d seed_normal = model_.Frame(state_triangle_[seed]).normal;
       Eigen::Vector3d centre = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
       double area = 0.0;
-      std::vector<int> members;
-      for (int t : open) {
-        if (taken[t]) continue;
-        const evaluation::TriangleFrame& f = model_.Frame(t);
-        if ((f.centroid_m - s.centroid_m).norm() > radius || f.normal.dot(s.normal) < min_cos) continue;
-        members.push_back(t);
-        taken[t] = 1;
-        centre += e.areas_m2[t] * f.centroid_m;
-        normal += e.areas_m2[t] * f.normal;
-        area += e.areas_m2[t];
+      std::vector<uint32_t> members;
+      const Eigen::Vector3i c = cell_of(seed_position);
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto it = grid.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+            if (it == grid.end()) continue;
+            for (uint32_t i : it->second) {
+              if (taken[i]) continue;
+              const Eigen::Vector3d n = model_.Frame(state_triangle_[i]).normal;
+              if ((state_[i].position - seed_position).norm() > radius || n.dot(seed_normal) < min_cos) continue;
+              members.push_back(i);
+            }
+          }
+        }
+      }
+      std::sort(members.begin(), members.end());  // grid order is not deterministic across hash layouts
+      for (uint32_t i : members) {
+        taken[i] = 1;
+        const double a = ElementArea(i);
+        centre += a * state_[i].position.cast<double>();
+        normal += a * model_.Frame(state_triangle_[i]).normal;
+        area += a;
       }
       if (area <= 0 || normal.norm() < 1e-9) continue;
       centre /= area;
       Patch patch;
-      patch.object = object_of_[seed];
+      patch.object = object_of_[state_triangle_[seed]];
       patch.normal = normal.normalized();
       double best = std::numeric_limits<double>::infinity();
-      for (int t : members) {
-        const double distance = (model_.Frame(t).centroid_m - centre).squaredNorm();
+      for (uint32_t i : members) {
+        const double distance = (state_[i].position.cast<double>() - centre).squaredNorm();
         if (distance < best) {
           best = distance;
-          patch.aim_m = model_.Frame(t).centroid_m;
+          patch.aim_m = state_[i].position.cast<double>() + model_.local_origin_m;
         }
       }
       patches.push_back(patch);
@@ -286,6 +346,7 @@ class GapFiller {
             if (caster_.Occluded({patch.aim_m + sight_direction * lead, sight_direction, 0.0, sight_range - lead - 1e-3})) continue;
             Candidate candidate;
             candidate.viewpoint = v;
+            candidate.position_local = Local(v.position_m);
             candidate.object = patch.object;
             candidates.push_back(std::move(candidate));
             break;
@@ -293,31 +354,34 @@ class GapFiller {
         }
       }
     }
-    // Score: what each sees of the open triangles at the GSD limit.
+    // Score: what each sees of the open elements at the GSD limit.
     evaluation::VisibilityEvaluator evaluator(caster_, model_, plan_->camera, eval_options_.visibility);
     evaluation::ObservationLog log;
     log.oblique_views.assign(model_.frames.size(), 0);
     for (size_t c = 0; c < candidates.size(); ++c) {
       log.observations.clear();
+      log.sample_masks.clear();
       evaluator.EvaluateView(candidates[c].viewpoint.Pose(), static_cast<uint32_t>(c), &log);
       for (const evaluation::Observation& o : log.observations) {
-        if (!open_[o.triangle] || o.gsd_m > gsd_limit_) continue;
-        const Eigen::Vector3d to_camera = candidates[c].viewpoint.position_m - model_.Frame(o.triangle).centroid_m;
-        candidates[c].gains.push_back({o.triangle, to_camera.normalized().cast<float>()});
+        ForOpenElementsAtGsd(log, o, [&](uint32_t i) { candidates[c].gains.push_back(i); });
       }
     }
     return candidates;
   }
 
+  Eigen::Vector3f Direction(const Candidate& candidate, uint32_t state) const {
+    return (candidate.position_local - state_[state].position).normalized();
+  }
+
   double Gain(const Candidate& candidate) const {
     double gain = 0.0;
-    for (const auto& [t, direction] : candidate.gains) {
-      const TriangleState& before = state_[t];
+    for (uint32_t i : candidate.gains) {
+      const ElementState& before = state_[i];
       const double now = Progress(before, min_views_, min_cos_parallax_);
       if (now >= 1.0) continue;
-      TriangleState after = before;
-      AddDirection(&after, direction);
-      gain += model_.Frame(t).area_m2 * (Progress(after, min_views_, min_cos_parallax_) - now);
+      ElementState after = before;
+      AddDirection(&after, Direction(candidate, i));
+      gain += ElementArea(i) * (Progress(after, min_views_, min_cos_parallax_) - now);
     }
     return gain;
   }
@@ -341,7 +405,7 @@ class GapFiller {
       }
       if (gain < min_gain) break;
       chosen.push_back(c);
-      for (const auto& [t, direction] : (*candidates)[c].gains) AddDirection(&state_[t], direction);
+      for (uint32_t i : (*candidates)[c].gains) AddDirection(&state_[i], Direction((*candidates)[c], i));
     }
     std::sort(chosen.begin(), chosen.end());
     return chosen;
@@ -385,10 +449,10 @@ class GapFiller {
   SafetyChecker safety_;
   std::vector<PhotographicObjectSpec> objects_;
   evaluation::EvaluateOptions eval_options_;
-  double report_visible_fraction_ = 0.5;
   evaluation::SurfaceModel model_;
-  std::vector<uint8_t> open_;
-  std::vector<TriangleState> state_;
+  std::vector<int32_t> state_first_;      // per mesh triangle: its first element's state, or -1
+  std::vector<ElementState> state_;
+  std::vector<int> state_triangle_;       // per state: its mesh triangle
   std::vector<int> object_of_;
   int min_views_ = 2;
   double min_cos_parallax_ = 1.0;

@@ -3,10 +3,10 @@
 // eaves, roof hips seen once, recesses and setbacks of real buildings. The paper adds convergent
 // shots at corners and under eaves; nook finds such places from the plan itself.
 //
-// FillCoverageGaps measures the plan with the evaluation's own visibility and coverage rule (the
-// numbers `nook evaluate` reports: a triangle of the target surface is covered when >= min_views
-// views see it at <= (1 + gsd_tolerance) x the target GSD with enough parallax), groups the
-// uncovered target triangles into patches (nearby, similar normals), and proposes candidate
+// FillCoverageGaps measures the plan with the evaluation's own surface elements, visibility and
+// coverage rule (the numbers `nook evaluate` reports: an element of the target surface is covered
+// when >= min_views views see it at <= (1 + gsd_tolerance) x the target GSD with enough
+// parallax), groups the uncovered target elements into patches (nearby, similar normals), and proposes candidate
 // viewpoints for each patch: on cones about the patch normal (tilts 0, 30, 55 degrees), at the
 // distance that keeps the GSD at the target for that tilt (d cos tilt), nearer
 // when the first spot is unsafe. A candidate must keep min_clearance_m and every no-fly and
@@ -41,9 +41,6 @@ struct GapFillingOptions {
   double min_gain_m2 = 0.05;
   double min_gain_fraction = 2e-4;
   double safety_margin_m = 0.2;  // on top of min_clearance_m
-  // A view counts for a triangle here only when it sees this fraction of its samples (the report
-  // counts half): planning for nearly whole triangles leaves margin for recesses and reveals.
-  double min_visible_fraction = 0.8;
   void Check() const;  // throws nook::InputError naming the option
 };
 

@@ -69,9 +69,9 @@ TEST_F(TowerMission, NookPlanCoversTheTowerAndTheOrbitDoesNot) {
   // "A similar number of photos": the orbit flies within a factor of 1.5 of nook's count.
   EXPECT_GT(orbit.NumViewpoints(), plan.NumViewpoints() / 1.5);
   EXPECT_LT(orbit.NumViewpoints(), plan.NumViewpoints() * 1.5);
-  // The planner measures with the stricter planning visibility (a view must see 80 % of a
-  // triangle, not half): its figure is a lower bound of the report's.
-  EXPECT_LE(plan.stats.at("gap_filling").at("coverage_after").get<double>(), nook + 1e-9);
+  // Gap filling measures with the report's own elements and rule: its figure is the report's, to
+  // the 6 decimals plan.json keeps.
+  EXPECT_NEAR(plan.stats.at("gap_filling").at("coverage_after").get<double>(), nook, 5e-7 + 1e-12);
 }
 
 TEST_F(TowerMission, GapFillingShotsAreSafeSeeingAndReachable) {

@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/ray_caster.h"
 #include "evaluation/evaluate.h"
+#include "evaluation/exposure.h"
 #include "evaluation/visibility.h"
 #include "tests/evaluation/synthetic_scenes.h"
 #include "tests/test_support.h"
@@ -116,8 +117,9 @@ TEST(Coverage, ShardsMergeIntoTheSingleRunResult) {
   const Plan plan = FacadePlan();
   const Evaluation single = EvaluatePlan(plan, mesh, {}, QuietOptions());
   const EvaluateOptions options = ResolveOptions(plan, QuietOptions());
-  const SurfaceModel model = BuildSurfaceModel(mesh, options.spec.samples_per_m2);
+  SurfaceModel model = BuildSurfaceModel(mesh, options.spec.samples_per_m2);
   const RayCaster caster(mesh);
+  model.exposed = ExposedElements(model, caster);
   std::vector<std::filesystem::path> dirs;
   const std::filesystem::path root = testing::MakeTempDir("shards");
   for (int k = 2; k >= 0; --k) {  // any order

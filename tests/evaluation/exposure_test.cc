@@ -21,8 +21,9 @@ TEST(Exposure, EnclosedSurfaceIsUnexposedAndOpenSurfaceExposed) {
   const int inner = AddBox(&mesh, {8, 8, 8}, {12, 12, 12});
   const int outside = AddBox(&mesh, {30, 0, 0}, {34, 4, 4});
   const RayCaster caster(mesh);
-  const evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 4.0);
-  const std::vector<float> exposed = evaluation::ExposedFractions(model, caster);
+  evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 4.0);
+  model.exposed = evaluation::ExposedElements(model, caster);
+  const std::vector<float> exposed = evaluation::ExposedFractions(model);
   ASSERT_EQ(exposed.size(), static_cast<size_t>(mesh.NumTriangles()));
   for (int t = outer; t < outer + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], 1.0f) << t;
   for (int t = inner; t < inner + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], 0.0f) << t;
@@ -35,8 +36,9 @@ TEST(Exposure, ColumnHalfInsideAWallIsHalfExposed) {
   // A 1 x 1 m column from x = 19.5 to 20.5: half of its +/-Y sides lie inside the building.
   const int column = AddBox(&mesh, {19.5, 9.5, 2}, {20.5, 10.5, 8});
   const RayCaster caster(mesh);
-  const evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 64.0);
-  const std::vector<float> exposed = evaluation::ExposedFractions(model, caster);
+  evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 64.0);
+  model.exposed = evaluation::ExposedElements(model, caster);
+  const std::vector<float> exposed = evaluation::ExposedFractions(model);
   // Faces of the column: 0-1 bottom, 2-3 top, 4-5 -Y, 6-7 +Y, 8-9 -X (inside), 10-11 +X (outside).
   double side_area = 0, side_exposed = 0;
   for (int t : {column + 4, column + 5, column + 6, column + 7}) {
@@ -44,6 +46,15 @@ TEST(Exposure, ColumnHalfInsideAWallIsHalfExposed) {
     side_exposed += mesh.TriangleArea(t) * exposed[t];
   }
   EXPECT_NEAR(side_exposed / side_area, 0.5, 0.05);
+  // Element by element: those inside the wall (x < 20) are closed, those outside open.
+  for (int t : {column + 4, column + 5, column + 6, column + 7}) {
+    const int k = model.Frame(t).samples_per_side;
+    for (int j = 0; j < k * k; ++j) {
+      const double x = model.ElementCentre(t, j).x();
+      if (std::abs(x - 20.0) < 0.1) continue;  // elements on the wall line: either
+      EXPECT_EQ(model.Exposed(model.element_begin[t] + j), x > 20.0) << "triangle " << t << " element " << j << " x " << x;
+    }
+  }
   EXPECT_FLOAT_EQ(exposed[column + 8], 0.0f);
   EXPECT_FLOAT_EQ(exposed[column + 10], 1.0f);
 }

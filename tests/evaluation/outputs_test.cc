@@ -59,7 +59,7 @@ TEST(Outputs, FilesAreWrittenAndParse) {
   const size_t end = ply.find("end_header\n");
   ASSERT_NE(end, std::string::npos);
   EXPECT_NE(ply.find("element face " + std::to_string(e.mesh.NumTriangles())), std::string::npos);
-  const size_t face_bytes = 1 + 12 + 3 + 4 + 4 + 4 + 1 + 1 + 1;
+  const size_t face_bytes = 1 + 12 + 3 + 4 + 4 + 4 + 1 + 1 + 1 + 4;
   EXPECT_EQ(ply.size() - end - 11, e.mesh.positions.size() * 12 + e.mesh.triangles.size() * face_bytes);
 
   // report.html: offline (no fetched URL), pictures and histograms inline.

@@ -1,17 +1,17 @@
-// Cross-check of the evaluation's per-(triangle, view) visibility against the renderer's triangle-id
-// output at the camera's full resolution, on the bundled tower (assets/tower) seen by four views of
-// its mission's camera (DJI P4 RTK, 5472 x 3648 px) at the mission's stand-off distance.
+// Cross-check of the evaluation's visibility against the renderer's triangle-id output at the
+// camera's full resolution, on the bundled tower (assets/tower) seen by four views of its mission's
+// camera (DJI P4 RTK, 5472 x 3648 px) at the mission's stand-off distance.
 //
 // The two definitions differ by design (docs/evaluation.md "Cross-check with the renderer"): the
-// id image is one point sample per pixel, the evaluation a fixed set of surface samples per
+// id image is one point sample per pixel, the evaluation a fixed set of surface elements per
 // triangle. To compare visibility itself, the evaluation runs here without the filters the id
 // image does not have (incidence limit 90 deg, no range limit) and with a denser sampling than
-// the default, and a triangle counts as seen by the evaluation when any of its samples is seen.
-//   pixels -> samples: of the triangles covering more than 4 px in the id image, the share the
-//                      evaluation sees must be >= 99 %;
-//   samples -> pixels: of the triangles the evaluation sees with at least half of 4 or more
-//                      samples (the default rule, on triangles it resolves), the share that shows
-//                      in the id image must be >= 99 %.
+// the default.
+//   pixels -> elements: of the triangles covering more than 4 px in the id image, the share the
+//                       evaluation sees (any element) must be >= 99 %;
+//   elements -> pixels: of the elements the evaluation sees, the share whose centre projects onto
+//                       a pixel (or a neighbour of it) that shows the element's triangle must be
+//                       >= 99 %: element by element, the evaluation sees what the photo shows.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -32,9 +32,8 @@
 namespace nook::evaluation {
 namespace {
 
-constexpr double kSamplesPerM2 = 256.0;  // ~6 cm apart, ~8 px at the mission's 8 mm GSD (k <= 32)
+constexpr double kSamplesPerM2 = 256.0;  // ~6 cm apart, ~8 px at the mission's 8 mm GSD (k <= 64)
 constexpr int kMinPixels = 4;           // "covers more than 4 px"
-constexpr int kMinSamples = 4;          // converse direction: triangles with at least this many samples
 constexpr double kMinAgreement = 0.99;
 
 // Per triangle, pixels showing it in the id image.
@@ -46,13 +45,25 @@ std::vector<int> PixelsPerTriangle(const RenderedImage& image, int num_triangles
   return pixels;
 }
 
-// Triangles the evaluator's view sees (one flag per mesh triangle).
-std::vector<uint8_t> SeenBy(VisibilityEvaluator* evaluator, const CameraPose& pose, int num_triangles) {
-  ObservationLog log;
-  evaluator->EvaluateView(pose, 0, &log);
+// Triangles the log's view sees (one flag per mesh triangle).
+std::vector<uint8_t> SeenTriangles(const ObservationLog& log, int num_triangles) {
   std::vector<uint8_t> seen(num_triangles, 0);
   for (const Observation& o : log.observations) seen[o.triangle] = 1;
   return seen;
+}
+
+// True when the pixel under `uv` or one of its 8 neighbours shows triangle `t` (an element centre
+// near the triangle's edge may fall on the neighbour's pixel).
+bool ShownNear(const RenderedImage& image, const Eigen::Vector2d& uv, int t) {
+  const int u = static_cast<int>(std::floor(uv.x())), v = static_cast<int>(std::floor(uv.y()));
+  for (int dv = -1; dv <= 1; ++dv) {
+    for (int du = -1; du <= 1; ++du) {
+      const int x = u + du, y = v + dv;
+      if (x < 0 || y < 0 || x >= image.width || y >= image.height) continue;
+      if (image.triangle_id[static_cast<size_t>(y) * image.width + x] == static_cast<uint32_t>(t + 1)) return true;
+    }
+  }
+  return false;
 }
 
 // Viewpoint at `from_m` aimed at `to_m` (proxy frame).
@@ -67,7 +78,7 @@ struct Disagreements {
   int pixel_triangles = 0, pixel_triangles_seen = 0;        // > 4 px in the id image; of those seen
   int back_facing = 0, back_facing_seams = 0;               // of the unseen: back-facing; of those seams
   int grazing = 0, partly_hidden = 0;                       // unseen front-facing: > 80 deg, or not
-  int sample_triangles = 0, sample_triangles_rendered = 0;  // seen by the default rule; of those in the image
+  int elements = 0, elements_rendered = 0;                  // seen elements; of those shown at their pixel
   void Add(const Disagreements& o) {
     pixel_triangles += o.pixel_triangles;
     pixel_triangles_seen += o.pixel_triangles_seen;
@@ -75,8 +86,8 @@ struct Disagreements {
     back_facing_seams += o.back_facing_seams;
     grazing += o.grazing;
     partly_hidden += o.partly_hidden;
-    sample_triangles += o.sample_triangles;
-    sample_triangles_rendered += o.sample_triangles_rendered;
+    elements += o.elements;
+    elements_rendered += o.elements_rendered;
   }
 };
 
@@ -101,13 +112,9 @@ TEST(RendererCrosscheck, TowerVisibilityAgreesWithTheIdImage) {
   const SurfaceModel model = BuildSurfaceModel(mesh, kSamplesPerM2);
   const RayCaster caster(mesh);
   // Visibility alone: no incidence or range filter (the id image has none).
-  VisibilityOptions any_sample;
-  any_sample.max_incidence_deg = 90.0;
-  any_sample.min_visible_fraction = 1e-9;  // one seen sample suffices
-  VisibilityOptions half = any_sample;
-  half.min_visible_fraction = 0.5;  // the evaluation's default rule
-  VisibilityEvaluator any_evaluator(caster, model, camera, any_sample);
-  VisibilityEvaluator half_evaluator(caster, model, camera, half);
+  VisibilityOptions visibility;
+  visibility.max_incidence_deg = 90.0;
+  VisibilityEvaluator evaluator(caster, model, camera, visibility);
 
   const double d = mission.StandOffDistanceM();  // 29.2 m at 8 mm
   const std::vector<CameraPose> poses = {
@@ -123,10 +130,21 @@ TEST(RendererCrosscheck, TowerVisibilityAgreesWithTheIdImage) {
     ASSERT_EQ(image.width, camera.width_px);
     ASSERT_EQ(image.height, camera.height_px);
     const std::vector<int> pixels = PixelsPerTriangle(image, n);
-    const std::vector<uint8_t> seen = SeenBy(&any_evaluator, poses[v], n);
-    const std::vector<uint8_t> seen_half = SeenBy(&half_evaluator, poses[v], n);
+    ObservationLog log;
+    evaluator.EvaluateView(poses[v], 0, &log);
+    const std::vector<uint8_t> seen = SeenTriangles(log, n);
     const Eigen::Vector3d center = poses[v].position_m;
+    const Eigen::Isometry3d camera_from_world = WorldFromCamera(poses[v]).inverse();
     Disagreements view;
+    for (const Observation& o : log.observations) {
+      const int k = model.Frame(o.triangle).samples_per_side;
+      for (int j = 0; j < k * k; ++j) {
+        if (!SightOf(log, o, k, j, visibility.gsd_limit_m).seen) continue;
+        ++view.elements;
+        const Eigen::Vector2d uv = camera.Project(camera_from_world * model.ElementCentre(o.triangle, j));
+        view.elements_rendered += ShownNear(image, uv, static_cast<int>(o.triangle));
+      }
+    }
     std::vector<uint8_t> back_missed(n, 0);
     for (int t = 0; t < n; ++t) {
       const TriangleFrame& f = model.Frame(t);
@@ -141,10 +159,6 @@ TEST(RendererCrosscheck, TowerVisibilityAgreesWithTheIdImage) {
           view.pixel_triangles_seen += seen[t];
           if (!seen[t]) ++(cos_incidence < std::cos(80.0 * kPi / 180.0) ? view.grazing : view.partly_hidden);
         }
-      }
-      if (seen_half[t] && f.samples_per_side * f.samples_per_side >= kMinSamples) {
-        ++view.sample_triangles;
-        view.sample_triangles_rendered += pixels[t] > 0;
       }
     }
     // A back face in the id image: a seam when the ray through each of its pixels (up to 8
@@ -163,27 +177,26 @@ TEST(RendererCrosscheck, TowerVisibilityAgreesWithTheIdImage) {
     }
     for (int t = 0; t < n; ++t) view.back_facing_seams += back_missed[t] && own_hits[t] == 0;
     std::printf("view %zu: %d/%d front-facing triangles over %d px seen by the evaluation (misses: %d grazing > 80 "
-                "deg, %d partly hidden), %d back faces in the id image (%d of them seams); %d/%d seen (>= half of "
-                ">= %d samples) in the id image\n",
+                "deg, %d partly hidden), %d back faces in the id image (%d of them seams); %d/%d seen elements "
+                "shown at their pixel\n",
                 v, view.pixel_triangles_seen, view.pixel_triangles, kMinPixels, view.grazing, view.partly_hidden,
-                view.back_facing, view.back_facing_seams, view.sample_triangles_rendered, view.sample_triangles,
-                kMinSamples);
+                view.back_facing, view.back_facing_seams, view.elements_rendered, view.elements);
     total.Add(view);
   }
   ASSERT_GT(total.pixel_triangles, 1000);
-  ASSERT_GT(total.sample_triangles, 500);
+  ASSERT_GT(total.elements, 10000);
   const double pixels_to_samples = static_cast<double>(total.pixel_triangles_seen) / total.pixel_triangles;
   const double with_back_faces =
       static_cast<double>(total.pixel_triangles_seen) / (total.pixel_triangles + total.back_facing);
-  const double samples_to_pixels = static_cast<double>(total.sample_triangles_rendered) / total.sample_triangles;
-  std::printf("renderer %s: pixels -> samples %.4f (%d of %d front-facing (triangle, view) pairs over %d px; "
+  const double elements_to_pixels = static_cast<double>(total.elements_rendered) / total.elements;
+  std::printf("renderer %s: pixels -> elements %.4f (%d of %d front-facing (triangle, view) pairs over %d px; "
               "misses: %d grazing, %d partly hidden), %.4f counting the %d back faces of the id image (%d seams); "
-              "samples -> pixels %.4f (%d of %d)\n",
+              "elements -> pixels %.4f (%d of %d)\n",
               renderer->Description().c_str(), pixels_to_samples, total.pixel_triangles_seen, total.pixel_triangles,
               kMinPixels, total.grazing, total.partly_hidden, with_back_faces, total.back_facing,
-              total.back_facing_seams, samples_to_pixels, total.sample_triangles_rendered, total.sample_triangles);
+              total.back_facing_seams, elements_to_pixels, total.elements_rendered, total.elements);
   EXPECT_GE(pixels_to_samples, kMinAgreement);
-  EXPECT_GE(samples_to_pixels, kMinAgreement);
+  EXPECT_GE(elements_to_pixels, kMinAgreement);
   // The back faces the id image shows are rasteriser seams, not surface a camera photographs.
   EXPECT_GE(total.back_facing_seams, total.back_facing * 9 / 10);
 }
