@@ -10,26 +10,13 @@
 #include "core/error.h"
 #include "core/mesh_io.h"
 #include "core/pose.h"
+#include "core/union_find.h"
 
 namespace nook::planner {
 namespace {
 
 using nlohmann::json;
 
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int Find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  // The smaller index becomes the root: components are named by their first element.
-  void Unite(int a, int b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 bool InRegion(const Mesh& mesh, int t, const Polygon2& region) {
   if (region.empty()) return true;
@@ -363,6 +350,13 @@ ResolvedObject ResolveAuto(const Mission& mission, const PhotographicObjectSpec&
   MeshBounds(mesh, &bounds_min, &bounds_max);
   std::vector<StructureLine> candidates;
   int building_count = 0;
+  // Per building, for the tops: its corners (XY) and height range.
+  struct TopPart {
+    std::vector<Eigen::Vector2d> corners;
+    Eigen::Vector2d lo, hi;
+    double z_lo = 0, z_hi = 0;
+  };
+  std::vector<TopPart> top_parts;
   for (const auto& [root, triangles] : buildings) {
     double z_lo = std::numeric_limits<double>::infinity(), z_hi = -z_lo;
     std::vector<Eigen::Vector2d> corners;
@@ -413,10 +407,45 @@ ResolvedObject ResolveAuto(const Mission& mission, const PhotographicObjectSpec&
       }
     }
     if (object.top) {
-      const std::vector<TopLine> tops =
-          MakeTopLines(object.index, ConvexHull(corners), z_lo, std::max(z_hi, bounds_max.z()) + 1.0, geometry);
-      resolved.tops.insert(resolved.tops.end(), tops.begin(), tops.end());
+      TopPart part;
+      part.lo = part.hi = corners.front();
+      for (const Eigen::Vector2d& p : corners) {
+        part.lo = part.lo.cwiseMin(p);
+        part.hi = part.hi.cwiseMax(p);
+      }
+      part.corners = std::move(corners);
+      part.z_lo = z_lo;
+      part.z_hi = z_hi;
+      top_parts.push_back(std::move(part));
     }
+  }
+  // Tops per group of buildings that overlap seen from above (storeys, eaves and roofs modelled as
+  // separate solids, stacked): one set of nadir bands over the group, whose levels each get their
+  // own strips (terraces, eave tops, lower roofs), the floor the group's lowest point.
+  UnionFind stacked(static_cast<int>(top_parts.size()));
+  for (size_t a = 0; a < top_parts.size(); ++a) {
+    for (size_t b = 0; b < a; ++b) {
+      const TopPart& p = top_parts[a];
+      const TopPart& q = top_parts[b];
+      if ((p.lo.array() < q.hi.array()).all() && (q.lo.array() < p.hi.array()).all()) {
+        stacked.Unite(static_cast<int>(a), static_cast<int>(b));
+      }
+    }
+  }
+  for (size_t g = 0; g < top_parts.size(); ++g) {
+    if (stacked.Find(static_cast<int>(g)) != static_cast<int>(g)) continue;
+    std::vector<Eigen::Vector2d> corners;
+    double z_lo = std::numeric_limits<double>::infinity(), z_hi = -z_lo;
+    for (size_t i = g; i < top_parts.size(); ++i) {
+      if (stacked.Find(static_cast<int>(i)) != static_cast<int>(g)) continue;
+      corners.insert(corners.end(), top_parts[i].corners.begin(), top_parts[i].corners.end());
+      z_lo = std::min(z_lo, top_parts[i].z_lo);
+      z_hi = std::max(z_hi, top_parts[i].z_hi);
+    }
+    std::vector<TopLine> tops =
+        MakeTopLines(object.index, ConvexHull(corners), z_lo, std::max(z_hi, bounds_max.z()) + 1.0, geometry);
+    for (TopLine& top : tops) top.levels = true;
+    resolved.tops.insert(resolved.tops.end(), tops.begin(), tops.end());
   }
   // Party walls and walls facing another building within the clearance: probe outwards from the
   // middle of each segment. Inside a neighbour, the first hit faces away from the probe.

@@ -58,6 +58,7 @@ struct Patch {
   int object = -1;               // the object whose target holds the seed element
   Eigen::Vector3d aim_m;         // an element centre of the patch near its area centre
   Eigen::Vector3d normal;        // area-weighted mean normal (unit)
+  double area_m2 = 0.0;          // of its open elements
 };
 
 struct Candidate {
@@ -129,6 +130,7 @@ class GapFiller {
       if (patches.empty()) break;
       std::vector<Candidate> candidates = MakeCandidates(patches);
       report.candidates_tried += static_cast<int>(candidates.size());
+      report.unreachable = unreachable_;
       const std::vector<int> chosen = ChooseGreedily(&candidates, budget - report.viewpoints_added, min_gain);
       if (chosen.empty()) break;
       const int first_view = plan_->NumViewpoints();
@@ -147,6 +149,9 @@ class GapFiller {
       NOOK_LOG(kDebug) << "gap filling round " << round + 1 << ": " << chosen.size() << " of " << candidates.size()
                        << " candidates taken, coverage " << report.coverage_after;
     }
+    report.budget_exhausted = report.viewpoints_added >= budget;
+    std::stable_sort(report.unreachable.begin(), report.unreachable.end(),
+                     [](const UnreachablePatch& a, const UnreachablePatch& b) { return a.area_m2 > b.area_m2; });
     return report;
   }
 
@@ -279,6 +284,7 @@ class GapFiller {
       Patch patch;
       patch.object = object_of_[state_triangle_[seed]];
       patch.normal = normal.normalized();
+      patch.area_m2 = area;
       double best = std::numeric_limits<double>::infinity();
       for (uint32_t i : members) {
         const double distance = (state_[i].position.cast<double>() - centre).squaredNorm();
@@ -299,7 +305,11 @@ class GapFiller {
     const double clearance = mission_.requirements.min_clearance_m;
     const double pitch_min = mission_.flight.gimbal_pitch_min_deg, pitch_max = mission_.flight.gimbal_pitch_max_deg;
     std::vector<Candidate> candidates;
+    unreachable_.clear();
     for (const Patch& patch : patches) {
+      const size_t candidates_before = candidates.size();
+      std::array<int, 4> failures{};  // by UnreachableReason
+      auto fail = [&failures](UnreachableReason reason) { ++failures[static_cast<int>(reason)]; };
       Eigen::Vector3d t1, t2;
       Tangents(patch.normal, &t1, &t2);
       for (double tilt_deg : options_.tilts_deg) {
@@ -328,7 +338,10 @@ class GapFiller {
           for (double factor : {1.0, 0.75, 0.55, 0.0}) {
             const double range = factor > 0 ? distance * factor : std::min(free_range, 0.55 * distance);
             if (factor == 0.0 && !(free_range < 0.55 * distance)) break;
-            if (range < 1.05 * clearance) break;
+            if (range < 1.05 * clearance) {
+              fail(UnreachableReason::kNoRoom);
+              break;
+            }
             Viewpoint v;
             v.position_m = patch.aim_m + direction * range;
             // Still too low (the base of a wall seen head-on): up to the minimum height above the
@@ -337,13 +350,22 @@ class GapFiller {
             if (low > 0) v.position_m.z() += low;
             AimAt(&v, patch.aim_m);
             v.target_m = patch.aim_m;
-            if (v.pitch_deg < pitch_min || v.pitch_deg > pitch_max) break;
-            if (!safety_.PointSafe(v.position_m, options_.safety_margin_m)) continue;
+            if (v.pitch_deg < pitch_min || v.pitch_deg > pitch_max) {
+              fail(UnreachableReason::kGimbalRange);
+              break;
+            }
+            if (!safety_.PointSafe(v.position_m, options_.safety_margin_m)) {
+              fail(UnreachableReason::kInsideClearance);
+              continue;
+            }
             const Eigen::Vector3d sight = v.position_m - patch.aim_m;
             const double sight_range = sight.norm();
             const Eigen::Vector3d sight_direction = sight / sight_range;
             const double lead = 0.02;
-            if (caster_.Occluded({patch.aim_m + sight_direction * lead, sight_direction, 0.0, sight_range - lead - 1e-3})) continue;
+            if (caster_.Occluded({patch.aim_m + sight_direction * lead, sight_direction, 0.0, sight_range - lead - 1e-3})) {
+              fail(UnreachableReason::kOccluded);
+              continue;
+            }
             Candidate candidate;
             candidate.viewpoint = v;
             candidate.position_local = Local(v.position_m);
@@ -352,6 +374,19 @@ class GapFiller {
             break;
           }
         }
+      }
+      if (candidates.size() == candidates_before) {
+        UnreachablePatch unreachable;
+        unreachable.aim_m = patch.aim_m;
+        unreachable.normal = patch.normal;
+        unreachable.area_m2 = patch.area_m2;
+        unreachable.object = patch.object;
+        int worst = 0;
+        for (int r = 1; r < static_cast<int>(failures.size()); ++r) {
+          if (failures[r] > failures[worst]) worst = r;
+        }
+        unreachable.reason = static_cast<UnreachableReason>(worst);
+        unreachable_.push_back(unreachable);
       }
     }
     // Score: what each sees of the open elements at the GSD limit.
@@ -453,6 +488,7 @@ class GapFiller {
   std::vector<int32_t> state_first_;      // per mesh triangle: its first element's state, or -1
   std::vector<ElementState> state_;
   std::vector<int> state_triangle_;       // per state: its mesh triangle
+  std::vector<UnreachablePatch> unreachable_;  // of the last MakeCandidates
   std::vector<int> object_of_;
   int min_views_ = 2;
   double min_cos_parallax_ = 1.0;
@@ -460,6 +496,16 @@ class GapFiller {
 };
 
 }  // namespace
+
+const char* UnreachableReasonName(UnreachableReason reason) {
+  switch (reason) {
+    case UnreachableReason::kInsideClearance: return "inside_clearance";
+    case UnreachableReason::kOccluded: return "occluded";
+    case UnreachableReason::kGimbalRange: return "beyond_gimbal_range";
+    case UnreachableReason::kNoRoom: return "not_open";
+  }
+  return "unknown";
+}
 
 void GapFillingOptions::Check() const {
   auto require = [](bool ok, const std::string& what) {

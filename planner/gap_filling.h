@@ -16,6 +16,8 @@
 // strip of kind "fill" of the object whose target it serves. Deterministic.
 #pragma once
 
+#include <Eigen/Core>
+#include <cstdint>
 #include <vector>
 
 #include "core/mesh.h"
@@ -27,7 +29,7 @@ namespace nook::planner {
 
 struct GapFillingOptions {
   bool enabled = true;
-  int max_rounds = 4;
+  int max_rounds = 8;  // rounds stop earlier when no candidate gains min_gain
   int max_patches_per_round = 400;  // largest uncovered patches get candidates first
   double patch_radius_fraction = 0.25;   // of the footprint height H
   double patch_max_angle_deg = 30.0;     // normals within this of the patch seed's
@@ -44,6 +46,24 @@ struct GapFillingOptions {
   void Check() const;  // throws nook::InputError naming the option
 };
 
+// Why no candidate viewpoint could photograph a patch (the reason most of its candidate spots
+// failed for, in this order when tied).
+enum class UnreachableReason : uint8_t {
+  kInsideClearance,  // every spot nearer than the clearance to the proxy, a no-fly volume or an altitude limit
+  kOccluded,         // no line of sight from the spot to the patch
+  kGimbalRange,      // the pitch needed is outside the gimbal's range
+  kNoRoom,           // the free space in front of the patch is shorter than the clearance (not open to the sky)
+};
+const char* UnreachableReasonName(UnreachableReason reason);
+
+struct UnreachablePatch {
+  Eigen::Vector3d aim_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double area_m2 = 0.0;
+  int object = -1;
+  UnreachableReason reason = UnreachableReason::kInsideClearance;
+};
+
 struct GapFillingReport {
   double coverage_before = 0.0;  // area fraction of the target, as nook evaluate measures it
   double coverage_after = 0.0;
@@ -51,6 +71,11 @@ struct GapFillingReport {
   int viewpoints_added = 0;
   int rounds = 0;
   int candidates_tried = 0;
+  // Patches of the last round for which no spot passed, largest first: what gap filling shows it
+  // cannot reach, and why. What stays uncovered elsewhere was reachable but not worth a shot
+  // (min_gain) or past the budget.
+  std::vector<UnreachablePatch> unreachable;
+  bool budget_exhausted = false;
 };
 
 // Appends fill strips to `plan` (whose strips must be final: ids, safety done). `caster` must be

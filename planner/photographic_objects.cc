@@ -267,6 +267,7 @@ ResolvedObject ResolveBody(const Mission& mission, const PhotographicObjectSpec&
     Eigen::Vector3d bounds_min, bounds_max;
     MeshBounds(mesh, &bounds_min, &bounds_max);
     resolved.tops = MakeTopLines(object.index, footprint, *z_min, std::max(*z_max, bounds_max.z()) + 1.0, geometry);
+    for (TopLine& top : resolved.tops) top.levels = true;  // terraces, eave tops, lower roofs: their own strips
   }
   json corners = json::array();
   for (const Eigen::Vector2d& p : footprint) corners.push_back(Vec(p));

@@ -144,6 +144,10 @@ void PlannerOptions::Check() const {
   require(simplify_fraction >= 0 && simplify_fraction < 1, "simplify_fraction must be in [0, 1)");
   require(min_segment_fraction >= 0 && min_segment_fraction < 1, "min_segment_fraction must be in [0, 1)");
   require(max_facade_tilt_deg > 0 && max_facade_tilt_deg < 90, "max_facade_tilt_deg must be in (0, 90)");
+  require(top_level_depth_fraction > 0 && top_level_depth_fraction < 1, "top_level_depth_fraction must be in (0, 1)");
+  require(top_level_min_height_m >= 0, "top_level_min_height_m must be >= 0");
+  require(top_level_margin_m >= 0, "top_level_margin_m must be >= 0");
+  require(max_top_levels >= 1, "max_top_levels must be >= 1");
 }
 
 Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& caster, const PlannerOptions& options,
@@ -358,12 +362,29 @@ Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& cast
   // the evaluation's rule.
   if (options.gap_filling.enabled) {
     const GapFillingReport filled = FillCoverageGaps(mission, mesh, caster, options.gap_filling, &plan);
+    // What it shows it cannot reach, by reason, and the largest such patches.
+    json by_reason = json::object();
+    json patches = json::array();
+    for (const UnreachablePatch& patch : filled.unreachable) {
+      const std::string reason = UnreachableReasonName(patch.reason);
+      by_reason[reason] = Round6(by_reason.value(reason, 0.0) + patch.area_m2);
+      if (patches.size() < 20) {
+        patches.push_back({{"aim_m", {Round6(patch.aim_m.x()), Round6(patch.aim_m.y()), Round6(patch.aim_m.z())}},
+                           {"normal", {Round6(patch.normal.x()), Round6(patch.normal.y()), Round6(patch.normal.z())}},
+                           {"area_m2", Round6(patch.area_m2)},
+                           {"object", patch.object},
+                           {"reason", reason}});
+      }
+    }
     plan.stats["gap_filling"] = {{"coverage_before", Round6(filled.coverage_before)},
                                  {"coverage_after", Round6(filled.coverage_after)},
                                  {"target_area_m2", Round6(filled.target_area_m2)},
                                  {"viewpoints_added", filled.viewpoints_added},
                                  {"rounds", filled.rounds},
-                                 {"candidates", filled.candidates_tried}};
+                                 {"candidates", filled.candidates_tried},
+                                 {"budget_exhausted", filled.budget_exhausted},
+                                 {"unreachable_area_m2_by_reason", by_reason},
+                                 {"unreachable_patches", patches}};
     if (filled.viewpoints_added > 0) {
       NOOK_LOG(kInfo) << "gap filling: " << filled.viewpoints_added << " viewpoints added, target coverage "
                       << Round6(100 * filled.coverage_before) << " % -> " << Round6(100 * filled.coverage_after)

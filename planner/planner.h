@@ -30,6 +30,14 @@ struct PlannerOptions {
   // are in two photos (stereo) rather than one: shots n = ceil((L - W) / b) + 3 instead of + 1.
   // Lines always use n = ceil((L - H) / a) + 1 (their edges are in 2 photos of the strip).
   bool stereo_ends = true;
+  // Nadir tops of bodies and `auto` buildings: every horizontal level gets its own strips
+  // (strip_units.h TopLevelRuns). A level holds the surface within this fraction of d below its
+  // highest point (its GSD within 1 + this of the target); lower levels count from this height
+  // above the body's floor, at most this many.
+  double top_level_depth_fraction = 0.15;
+  double top_level_min_height_m = 1.0;
+  double top_level_margin_m = 1.0;  // on top of the clearance, between a lower level's camera and the storeys above
+  int max_top_levels = 6;
   // Spacing of the rays that project a structure line onto the proxy, as a fraction of the image
   // footprint width W; at most max_sample_spacing_m.
   double sample_spacing_fraction = 1.0 / 24.0;

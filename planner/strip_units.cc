@@ -310,7 +310,7 @@ std::vector<BuiltStrip> BuildTopStrips(std::span<const TopLine> lines, const Str
   // A grid of downward rays over each band (inside the polygon) finds the highest surface under it.
   struct Sample {
     int line;
-    double along;
+    double along, across;
   };
   std::vector<Sample> samples;
   std::vector<Ray> rays;
@@ -324,7 +324,7 @@ std::vector<BuiltStrip> BuildTopStrips(std::span<const TopLine> lines, const Str
         const double a = line.min_along_m + (line.max_along_m - line.min_along_m) * ia / (na - 1);
         const Eigen::Vector2d xy = line.axis * a + line.across * b;
         if (!PointInPolygon(xy, line.polygon)) continue;
-        samples.push_back({static_cast<int>(i), a});
+        samples.push_back({static_cast<int>(i), a, b});
         rays.push_back({Eigen::Vector3d(xy.x(), xy.y(), line.z_ceiling_m), -Eigen::Vector3d::UnitZ(), 0.0,
                         line.z_ceiling_m - line.z_floor_m});
       }
@@ -333,50 +333,129 @@ std::vector<BuiltStrip> BuildTopStrips(std::span<const TopLine> lines, const Str
   std::vector<RayHit> hits(rays.size());
   caster.IntersectBatch(rays, hits);
 
-  std::vector<double> top_z(lines.size(), -std::numeric_limits<double>::infinity());
-  std::vector<double> lo(lines.size(), std::numeric_limits<double>::infinity());
-  std::vector<double> hi(lines.size(), -std::numeric_limits<double>::infinity());
+  // Per line, the surface under its band, sampled from above.
+  std::vector<std::vector<TopSample>> under(lines.size());
   for (size_t s = 0; s < samples.size(); ++s) {
-    if (!hits[s].hit) continue;
-    const int i = samples[s].line;
-    top_z[i] = std::max(top_z[i], hits[s].point_m.z());
-    lo[i] = std::min(lo[i], samples[s].along);
-    hi[i] = std::max(hi[i], samples[s].along);
+    if (hits[s].hit) under[samples[s].line].push_back({hits[s].point_m.z(), samples[s].along, samples[s].across});
   }
-  std::vector<BuiltStrip> strips(lines.size());
+  std::vector<BuiltStrip> strips;
   std::vector<Ray> shot_rays;
-  std::vector<std::pair<int, Eigen::Vector3d>> shot_positions;
+  struct Shot {
+    int strip, line;
+    double level_z;
+  };
+  std::vector<Shot> shots;
+  std::vector<Eigen::Vector3d> shot_positions;
   const double d = geometry.stand_off_m;
   for (size_t i = 0; i < lines.size(); ++i) {
     const TopLine& line = lines[i];
-    strips[i].object = line.object;
-    strips[i].kind = "top";
-    strips[i].direction = Eigen::Vector3d::UnitZ();
-    if (!(lo[i] <= hi[i])) continue;
-    strips[i].surface_found = true;
-    const double altitude = top_z[i] + d;  // d above the highest surface under the strip
-    for (double centre : FootprintCentres(hi[i] - lo[i], geometry.footprint_width_m, geometry.shot_spacing_m,
-                                          options.stereo_ends)) {
-      const Eigen::Vector2d xy = line.axis * (lo[i] + centre) + line.across * line.across_m;
-      const Eigen::Vector3d position(xy.x(), xy.y(), altitude);
-      shot_positions.push_back({static_cast<int>(i), position});
-      shot_rays.push_back({position, -Eigen::Vector3d::UnitZ(), 0.0, altitude - line.z_floor_m});
+    BuiltStrip empty;
+    empty.object = line.object;
+    empty.kind = "top";
+    empty.direction = Eigen::Vector3d::UnitZ();
+    if (under[i].empty()) {  // no surface under the band: reported as such (surface_found false)
+      strips.push_back(empty);
+      continue;
+    }
+    for (const TopLevelRun& run : TopLevelRuns(line, under[i], geometry, options)) {
+      BuiltStrip strip = empty;
+      strip.surface_found = true;
+      const double altitude = run.level_z_m + d;  // d above the highest surface of its level
+      for (double centre : FootprintCentres(run.max_along_m - run.min_along_m, geometry.footprint_width_m,
+                                            geometry.shot_spacing_m, options.stereo_ends)) {
+        const Eigen::Vector2d xy = line.axis * (run.min_along_m + centre) + line.across * line.across_m;
+        const Eigen::Vector3d position(xy.x(), xy.y(), altitude);
+        shots.push_back({static_cast<int>(strips.size()), static_cast<int>(i), run.level_z_m});
+        shot_positions.push_back(position);
+        shot_rays.push_back({position, -Eigen::Vector3d::UnitZ(), 0.0, altitude - line.z_floor_m});
+      }
+      strips.push_back(std::move(strip));
     }
   }
   std::vector<RayHit> shot_hits(shot_rays.size());
   caster.IntersectBatch(shot_rays, shot_hits);
   for (size_t k = 0; k < shot_positions.size(); ++k) {
-    const auto& [i, position] = shot_positions[k];
+    const Shot& shot = shots[k];
+    const Eigen::Vector3d& position = shot_positions[k];
     Viewpoint viewpoint;
     viewpoint.position_m = position;
     viewpoint.target_m = shot_hits[k].hit ? shot_hits[k].point_m
-                                          : Eigen::Vector3d(position.x(), position.y(), top_z[i]);
+                                          : Eigen::Vector3d(position.x(), position.y(), shot.level_z);
     viewpoint.distance_m = position.z() - viewpoint.target_m.z();
-    const Eigen::Vector3d axis3(lines[i].axis.x(), lines[i].axis.y(), 0.0);
+    const Eigen::Vector3d axis3(lines[shot.line].axis.x(), lines[shot.line].axis.y(), 0.0);
     OrientCamera(-Eigen::Vector3d::UnitZ(), axis3, &viewpoint.heading_deg, &viewpoint.pitch_deg);
-    strips[i].viewpoints.push_back(viewpoint);
+    strips[shot.strip].viewpoints.push_back(viewpoint);
   }
   return strips;
+}
+
+std::vector<TopLevelRun> TopLevelRuns(const TopLine& line, std::vector<TopSample> under, const StripGeometry& geometry,
+                                      const PlannerOptions& options) {
+  std::vector<TopLevelRun> runs;
+  if (under.empty()) return runs;
+  // Highest first (ties by position: deterministic).
+  std::sort(under.begin(), under.end(), [](const TopSample& a, const TopSample& b) {
+    return a.z_m != b.z_m ? a.z_m > b.z_m : a.along_m != b.along_m ? a.along_m < b.along_m : a.across_m < b.across_m;
+  });
+  double lo = under.front().along_m, hi = lo;
+  for (const TopSample& sample : under) {
+    lo = std::min(lo, sample.along_m);
+    hi = std::max(hi, sample.along_m);
+  }
+  if (!line.levels) {  // one strip over the whole band, d above its highest surface (paper 3.3)
+    runs.push_back({under.front().z_m, lo, hi});
+    return runs;
+  }
+  // Per bin along the band, the highest surface near the flight line (within the clearance and a
+  // margin across it): a lower level's camera may not stand where that is too close beneath it.
+  const double reach = geometry.clearance_m + options.top_level_margin_m;
+  const double bin = std::max(0.05, reach / 16);  // the clearance test errs by at most two bins
+  const int bins = static_cast<int>(std::ceil((hi - lo) / bin)) + 1;
+  std::vector<double> near_line(bins, -std::numeric_limits<double>::infinity());
+  for (const TopSample& sample : under) {
+    if (std::abs(sample.across_m - line.across_m) > reach) continue;
+    double& z = near_line[static_cast<int>((sample.along_m - lo) / bin)];
+    z = std::max(z, sample.z_m);
+  }
+  const int window = static_cast<int>(std::ceil(reach / bin));
+  // Clear when every such surface is at least `reach` away: a bin's surface is at least
+  // (|k - centre| - 1) bins away along the band, and its height below the camera makes up the rest.
+  auto clear = [&](double along, double altitude) {
+    const int centre = static_cast<int>((along - lo) / bin);
+    for (int k = std::max(0, centre - window); k <= std::min(bins - 1, centre + window); ++k) {
+      const double horizontal = std::max(0, std::abs(k - centre) - 1) * bin;
+      if (horizontal >= reach) continue;
+      if (near_line[k] > altitude - std::sqrt(reach * reach - horizontal * horizontal)) return false;
+    }
+    return true;
+  };
+  const double depth = options.top_level_depth_fraction * geometry.stand_off_m;
+  const double gap = 0.5 * geometry.footprint_width_m;
+  size_t first = 0;
+  for (int level = 0; first < under.size() && level < options.max_top_levels; ++level) {
+    const double top = under[first].z_m;
+    // Below the floor's height band: the ground around the body, not one of its levels.
+    if (level > 0 && top < line.z_floor_m + options.top_level_min_height_m) break;
+    size_t last = first;
+    while (last < under.size() && under[last].z_m >= top - depth) ++last;
+    // The level's positions along the band where its camera, d above it, keeps clear of the
+    // storeys above (the highest level always does).
+    std::vector<double> along;
+    for (size_t k = first; k < last; ++k) {
+      if (level == 0 || clear(under[k].along_m, top + geometry.stand_off_m)) along.push_back(under[k].along_m);
+    }
+    first = last;
+    if (along.empty()) continue;
+    std::sort(along.begin(), along.end());
+    // Contiguous runs of the level along the band (a terrace on both sides of a tower is two).
+    double begin = along.front();
+    for (size_t k = 1; k <= along.size(); ++k) {
+      if (k < along.size() && along[k] - along[k - 1] <= gap) continue;
+      runs.push_back({top, begin, along[k - 1]});
+      if (k < along.size()) begin = along[k];
+    }
+  }
+  return runs;
 }
 
 }  // namespace nook::planner

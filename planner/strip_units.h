@@ -81,7 +81,31 @@ struct TopLine {
   double min_along_m = 0.0, max_along_m = 0.0;   // polygon extent in the band along `axis`
   double z_floor_m = 0.0;    // surfaces below this do not count (the body's z_min)
   double z_ceiling_m = 0.0;  // rays start here (above everything)
+  // Every horizontal level under the band gets its own strip (a body's terraces, eave tops and
+  // lower roofs); a plane's top is one level.
+  bool levels = false;
 };
+
+// The surface under a top line's band, sampled from above: height, and position along/across.
+struct TopSample {
+  double z_m = 0.0, along_m = 0.0, across_m = 0.0;
+};
+
+// One nadir strip of a top line: a contiguous run along the band of the surface of one level.
+struct TopLevelRun {
+  double level_z_m = 0.0;  // the highest surface of the level (the strip flies d above it)
+  double min_along_m = 0.0, max_along_m = 0.0;
+};
+
+// The levels under a top line's band from its downward samples: the highest surface and all
+// within top_level_depth_fraction x d below it form a level (so its GSD stays within 1 + that
+// fraction of the target), then the highest of the rest, ... Lower levels count when the line
+// has `levels`, stand at least top_level_min_height_m above its floor (not the ground around a
+// building) and number at most max_top_levels. A lower level's camera flies d above it only where
+// no surface near the flight line (within clearance + top_level_margin_m) rises closer than that
+// beneath it (the storeys above); its positions split into runs at gaps over half a footprint.
+std::vector<TopLevelRun> TopLevelRuns(const TopLine& line, std::vector<TopSample> under, const StripGeometry& geometry,
+                                      const PlannerOptions& options);
 
 // One strip before ids, safety and convergent copies.
 struct BuiltStrip {
@@ -105,7 +129,8 @@ std::vector<BuiltStrip> BuildStripUnits(std::span<const StructureLine> lines, co
 // minimum-area rectangle; strips along the long side).
 std::vector<TopLine> MakeTopLines(int object, const Polygon2& polygon, double z_floor_m, double z_ceiling_m,
                                   const StripGeometry& geometry);
-// Nadir strips, one per top line, in input order; shots only where the band has surface.
+// Nadir strips, per top line in input order one per level run (TopLevelRuns); a line whose band
+// has no surface gives one strip without viewpoints (surface_found false).
 std::vector<BuiltStrip> BuildTopStrips(std::span<const TopLine> lines, const StripGeometry& geometry,
                                        const RayCaster& caster, const PlannerOptions& options);
 

@@ -12,6 +12,8 @@
 // it, so terraces and eave tops are seen at the GSD, not from above the highest roof:
 //   - a three-storey stepped terrace and a three-tier tower with eave slabs: every level's top
 //     >= 95 % covered, nadir strips at >= 3 altitudes.
+// What gap filling cannot reach it says, per patch and why: the walls of a 2 m slot between two
+// buildings (clearance 3 m).
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -130,7 +132,7 @@ struct Box3 {
 // Plans `auto` at 5 mm on a ground slab with the boxes; returns the covered share of the up-facing
 // target area per group and the distinct altitudes of the nadir ("top") strips.
 void PlanLevels(const std::string& name, const std::vector<Box3>& boxes, std::map<std::string, double>* up_covered,
-                std::set<long>* top_altitudes_cm) {
+                std::set<long>* top_altitudes_cm, json* plan_out = nullptr) {
   const fs::path dir = testing::MakeTempDir(name);
   {
     std::ofstream out(dir / "scene.obj");
@@ -151,6 +153,7 @@ void PlanLevels(const std::string& name, const std::vector<Box3>& boxes, std::ma
             0)
       << output;
   const json plan = json::parse(ReadFile(dir / "plan" / "plan.json"));
+  if (plan_out != nullptr) *plan_out = plan;
   for (const json& strip : plan["strips"]) {
     if (strip["kind"] != "top") continue;
     for (const json& v : strip["viewpoints"]) top_altitudes_cm->insert(std::lround(100 * v["position_m"][2].get<double>()));
@@ -200,6 +203,27 @@ TEST(Levels, TieredTowerGetsStripsAboveEveryEave) {
     EXPECT_GE(covered[level], 0.95) << level << " top";
   }
   EXPECT_GE(altitudes.size(), 3u);
+}
+
+TEST(GapFilling, ReportsTheSlotItCannotReachAndWhy) {
+  std::map<std::string, double> covered;
+  std::set<long> altitudes;
+  json plan;
+  PlanLevels("slot", {{0, 20, 0, 10, 0, 10, "north_block"}, {0, 20, 12, 22, 0, 10, "south_block"}}, &covered, &altitudes,
+             &plan);
+  const json& gap = plan["stats"]["gap_filling"];
+  double unreachable = 0;
+  for (const auto& [reason, area] : gap["unreachable_area_m2_by_reason"].items()) {
+    EXPECT_TRUE(reason == "not_open" || reason == "inside_clearance" || reason == "occluded") << reason;
+    unreachable += area.get<double>();
+  }
+  // The slot's two walls are 2 x 200 m2; gap filling finds most of them beyond reach.
+  EXPECT_GT(unreachable, 200.0) << gap.dump();
+  EXPECT_LT(unreachable, 500.0) << gap.dump();
+  ASSERT_FALSE(gap["unreachable_patches"].empty());
+  const json& largest = gap["unreachable_patches"][0];
+  const double y = largest["aim_m"][1].get<double>();
+  EXPECT_TRUE(y > 9.9 && y < 12.1) << largest.dump();  // in the slot
 }
 
 }  // namespace
