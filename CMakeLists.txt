@@ -16,8 +16,9 @@ option(NOOK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NOOK_BUILD_BENCHMARKS "Build the benchmarks in bench/" OFF)
 option(NOOK_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (clang; scripts/fuzz.sh)" OFF)
 
-# -Wno-restrict: GCC 12 false positive in std::string concatenation (GCC bug 105329).
-add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers -Wno-restrict)
+# -Wno-restrict: GCC 12 false positive in std::string concatenation (GCC bug 105329); clang
+# (scripts/sanitize.sh, scripts/fuzz.sh) has no such warning.
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 
 include(cmake/NookHelpers.cmake)
 include(cmake/NookDependencies.cmake)
@@ -33,6 +34,15 @@ add_subdirectory(preflight)  # the independent preflight of plans (nook check)
 add_subdirectory(renderer)
 add_subdirectory(ortho)
 add_subdirectory(apps)
+
+# Unity builds (scripts/sanitize.sh configures build-asan with CMAKE_UNITY_BUILD=ON) halve the
+# sanitizer build's compile time. These folders' .cc files share internal names (planner: kInf,
+# Cross; renderer: SrgbToLinear; procedural: kPi, WrapIndex), so they are compiled file by file.
+foreach(target nook_planner nook_renderer nook_procedural)
+  if(CMAKE_UNITY_BUILD AND TARGET ${target})
+    set_target_properties(${target} PROPERTIES UNITY_BUILD OFF)
+  endif()
+endforeach()
 
 if(NOOK_BUILD_TESTS)
   enable_testing()

@@ -24,7 +24,8 @@ void ParseOutputs(const std::string& list, ImageSetOptions* options) {
   }
 }
 
-void ParseShard(const std::string& text, int* index, int* count) {
+// Named apart from command_evaluate.cc's ParseShard: both compile into one unity source.
+void ParseRenderShard(const std::string& text, int* index, int* count) {
   const size_t slash = text.find('/');
   try {
     if (slash == std::string::npos) throw std::invalid_argument("no slash");
@@ -62,7 +63,7 @@ Command MakeRenderCommand() {
             options.out_dir = out_dir;
             options.render.backend = ParseRenderBackend(backend);
             ParseOutputs(outputs, &options);
-            if (!shard.empty()) ParseShard(shard, &options.shard_index, &options.shard_count);
+            if (!shard.empty()) ParseRenderShard(shard, &options.shard_index, &options.shard_count);
             options.Validate();
             const Plan plan = ReadPlan(plan_path);
             const ImageSetSummary summary = RenderImageSet(plan, options);

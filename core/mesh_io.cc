@@ -178,6 +178,23 @@ struct SceneCollector {
   }
 };
 
+// The faces as the file has them, before assimp triangulates: its TriangulateProcess fails an
+// assertion (abort) on a face without corners, which its lenient text readers make of a broken
+// line (a PLY face count "x"), and a polygon of more corners would take quadratic time.
+void CheckFaces(const aiScene& scene, const fs::path& path) {
+  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
+    const aiMesh& mesh = *scene.mMeshes[m];
+    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+      const unsigned corners = mesh.mFaces[f].mNumIndices;
+      if (corners == 0 || corners > kMaxPolygonCorners) {
+        throw InputError(path.string() + ": mesh \"" + (mesh.mName.length ? mesh.mName.C_Str() : "unnamed") +
+                         "\" face " + std::to_string(f) + " has " + std::to_string(corners) + " corners; 1 to " +
+                         std::to_string(kMaxPolygonCorners) + " are read (docs/limits.md)");
+      }
+    }
+  }
+}
+
 std::vector<Material> ReadMaterials(const aiScene& scene, const fs::path& path, bool allow_outside_files) {
   const bool is_obj = LowerExtension(path) == ".obj";
   const auto mtl_maps = is_obj ? ReadMtlDiffuseMaps(path) : std::map<std::string, std::string>{};
@@ -210,11 +227,15 @@ std::vector<Material> ReadMaterials(const aiScene& scene, const fs::path& path, 
         material.diffuse_texture = resolved.lexically_normal().string();
         std::error_code error;
         material.diffuse_texture_found = fs::is_regular_file(resolved, error);
-        // A texture outside the model's folder is not read unless the mission allows it.
-        if (material.diffuse_texture_found && !allow_outside_files && !IsInsideFolder(resolved, path.parent_path())) {
-          NOOK_LOG(kWarning) << path.string() << ": texture " << material.diffuse_texture_name
-                             << " lies outside the model's folder; not read (proxy.allow_outside_files: true reads it)";
-          material.diffuse_texture_found = false;
+        // A texture outside the model's folder is refused unless the mission allows it, as OBJ and
+        // glTF references are before assimp reads them (core/model_files.h): this is where FBX,
+        // DAE, 3DS and the other formats' textures are known.
+        const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+        if (material.diffuse_texture_found && !allow_outside_files && !IsInsideFolder(resolved, folder)) {
+          throw InputError(path.string() + ": material \"" + material.name + "\": texture \"" +
+                           material.diffuse_texture_name + "\" lies outside the model's folder " +
+                           fs::absolute(folder).lexically_normal().string() +
+                           "; refused (set proxy.allow_outside_files: true to allow it)");
         }
       }
     }
@@ -241,14 +262,16 @@ Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
 
   Assimp::Importer importer;
   // Keep every triangle as written: no degenerate removal, no vertex welding that could drop
-  // faces, so counts match the file. Triangulate polygons; apply node transforms ourselves.
-  const unsigned flags = aiProcess_Triangulate;
-  const aiScene* scene = importer.ReadFile(path.string(), flags);
-  if (!scene || !scene->mRootNode || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
+  // faces, so counts match the file. Triangulate polygons once their faces are checked; apply
+  // node transforms ourselves.
+  auto fail_unless_read = [&](const aiScene* scene) {
+    if (scene && scene->mRootNode && !(scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) return scene;
     std::string reason = importer.GetErrorString();
     if (reason.empty()) reason = "unknown error";
     throw InputError(path.string() + ": cannot read this model (assimp: " + reason + ")");
-  }
+  };
+  CheckFaces(*fail_unless_read(importer.ReadFile(path.string(), 0)), path);
+  const aiScene* scene = fail_unless_read(importer.ApplyPostProcessing(aiProcess_Triangulate));
 
   SceneCollector collector{scene, options, path, {}, {}, {}};
   collector.mesh.materials = ReadMaterials(*scene, path, options.allow_outside_files);

@@ -13,8 +13,9 @@ struct MeshLoadOptions {
   // Turn round faces wound inwards (core/orientation.h): their front side is closed, their back
   // side open to the outside.
   bool orient_outward = true;
-  // Files the model refers to (OBJ mtllib and map_Kd, glTF buffers[].uri and images[].uri) must lie
-  // in the model's folder or below it unless this is true (proxy.allow_outside_files).
+  // Files the model refers to (OBJ mtllib and map_Kd, glTF buffers[].uri and images[].uri, the
+  // textures of any format) must lie in the model's folder or below it unless this is true
+  // (proxy.allow_outside_files).
   bool allow_outside_files = false;
 };
 
@@ -24,8 +25,9 @@ struct MeshLoadOptions {
 // Material::diffuse_texture_found says whether the file exists. Points and lines are skipped.
 // The origin is the bounding-box centre rounded to whole metres. Faces wound inwards are turned
 // round unless options.orient_outward is false (the count is logged).
-// Throws nook::InputError naming the file when it is missing, unreadable, in a format or version
-// assimp cannot read (e.g. IFC4), or holds no triangles.
+// Throws nook::InputError naming the file when it is missing, unreadable, fails the checks of
+// core/model_files.h, has a face of 0 or more than kMaxPolygonCorners corners, is in a format or
+// version assimp cannot read (e.g. IFC4), or holds no triangles.
 Mesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& options = {});
 
 // Counts of a mesh's quality problems and extents (nook info).

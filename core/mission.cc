@@ -327,8 +327,15 @@ Camera ReadCamera(const JsonReader& camera) {
 Requirements ReadRequirements(const JsonReader& requirements) {
   requirements.ExpectOnlyKeys({"gsd_m", "side_overlap", "forward_overlap", "min_clearance_m"});
   Requirements result;
-  result.gsd_m = requirements.Positive("gsd_m");
-  if (result.gsd_m > 1.0) requirements.FailAt("gsd_m", "= " + ShortJson(requirements.value()["gsd_m"]) + ": must be at most 1 m (is it in metres?)");
+  // A number over the field's own limit is named with it before the +-1e8 m bound of every *_m
+  // number (core/json_reader.h): "min_clearance_m = 1e+308: must be in (0, 100] m".
+  auto above = [&](const char* key, double limit) {
+    const nlohmann::json& object = requirements.value();
+    return object.contains(key) && object.at(key).is_number() && object.at(key).get<double>() > limit;
+  };
+  if (above("gsd_m", 1.0) || (result.gsd_m = requirements.Positive("gsd_m")) > 1.0) {
+    requirements.FailAt("gsd_m", "= " + ShortJson(requirements.value()["gsd_m"]) + ": must be at most 1 m (is it in metres?)");
+  }
   if (result.gsd_m < kMinGsdM) {
     requirements.FailAt("gsd_m", "= " + ShortJson(requirements.value()["gsd_m"]) +
                                      ": must be at least 0.0001 m (0.1 mm; docs/limits.md)");
@@ -341,8 +348,8 @@ Requirements ReadRequirements(const JsonReader& requirements) {
     result.forward_overlap = requirements.InRange("forward_overlap", 0, kMaxOverlap, false);
   }
   if (requirements.Has("min_clearance_m")) {
-    result.min_clearance_m = requirements.Positive("min_clearance_m");
-    if (result.min_clearance_m > kMaxClearanceM) {
+    if (above("min_clearance_m", kMaxClearanceM) ||
+        (result.min_clearance_m = requirements.Positive("min_clearance_m")) > kMaxClearanceM) {
       requirements.FailAt("min_clearance_m", "= " + ShortJson(requirements.value()["min_clearance_m"]) +
                                                  ": must be in (0, 100] m (docs/limits.md)");
     }

@@ -1,5 +1,7 @@
 #include "core/model_files.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -66,24 +68,43 @@ size_t PlyScalarBytes(const std::string& type) {
   return 0;
 }
 
-void CheckPly(const fs::path& path) {
+struct PlyProperty {
+  bool list = false;
+  size_t count_bytes = 0;  // a list's count type
+  bool count_signed = false;
+  size_t bytes = 0;  // a scalar's, or a list item's, binary size (0: unknown type)
+  std::string name;
+};
+
+struct PlyElement {
+  std::string name;
+  unsigned long long count = 0;
+  size_t min_bytes = 0;
+  std::vector<PlyProperty> properties;
+  bool HasList() const {
+    for (const PlyProperty& property : properties) if (property.list) return true;
+    return false;
+  }
+};
+
+struct PlyHeader {
+  bool ascii = true, big_endian = false;
+  std::uintmax_t header_bytes = 0;
+  std::vector<PlyElement> elements;
+};
+
+PlyHeader ReadPlyHeader(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   std::string line;
-  size_t header_bytes = 0;
-  bool ascii = true, ended = false;
-  struct Element {
-    std::string name;
-    unsigned long long count = 0;
-    size_t min_bytes = 0;
-  };
-  std::vector<Element> elements;
+  PlyHeader header;
+  bool ended = false;
   int line_number = 0;
   auto fail = [&](const std::string& message) {
     throw InputError(path.string() + ":" + std::to_string(line_number) + ": PLY header: " + message);
   };
-  while (header_bytes < (1u << 20) && std::getline(in, line)) {
+  while (header.header_bytes < (1u << 20) && std::getline(in, line)) {
     ++line_number;
-    header_bytes += line.size() + 1;
+    header.header_bytes += line.size() + 1;
     std::istringstream words(Trim(line));
     std::string keyword;
     words >> keyword;
@@ -94,9 +115,10 @@ void CheckPly(const fs::path& path) {
     if (keyword == "format") {
       std::string format;
       words >> format;
-      ascii = format == "ascii";
+      header.ascii = format == "ascii";
+      header.big_endian = format == "binary_big_endian";
     } else if (keyword == "element") {
-      Element element;
+      PlyElement element;
       std::string count;
       words >> element.name >> count;
       if (count.empty() || count.find_first_not_of("0123456789") != std::string::npos || count.size() > 18) {
@@ -107,22 +129,189 @@ void CheckPly(const fs::path& path) {
         fail("element " + element.name + " claims " + count + " entries; at most " +
              std::to_string(kMaxMeshElements) + " (docs/limits.md)");
       }
-      elements.push_back(element);
+      header.elements.push_back(element);
     } else if (keyword == "property") {
-      if (elements.empty()) fail("a property before any element");
+      if (header.elements.empty()) fail("a property before any element");
+      PlyProperty property;
       std::string type;
       words >> type;
-      if (type == "list") words >> type;  // the count's type: an empty list takes just that
-      elements.back().min_bytes += ascii ? 2 : std::max<size_t>(1, PlyScalarBytes(type));
+      if (type == "list") {
+        property.list = true;
+        words >> type;  // the count's type: an empty list takes just that
+        // A float count is not walked (count_bytes 0); assimp reports what it makes of it.
+        property.count_bytes = type.rfind("float", 0) == 0 || type == "double" ? 0 : PlyScalarBytes(type);
+        property.count_signed = !type.empty() && type[0] != 'u';
+        std::string item;
+        words >> item;
+        property.bytes = PlyScalarBytes(item);
+      } else {
+        property.bytes = PlyScalarBytes(type);
+      }
+      words >> property.name;
+      PlyElement& element = header.elements.back();
+      element.min_bytes += header.ascii ? 2 : std::max<size_t>(1, property.list ? property.count_bytes : property.bytes);
+      element.properties.push_back(property);
     } else if (keyword == "end_header") {
       ended = true;
       break;
     }
   }
   if (!ended) fail("no end_header in the first MiB");
-  const std::uintmax_t body_bytes = fs::file_size(path) - std::min<std::uintmax_t>(header_bytes, fs::file_size(path));
+  return header;
+}
+
+// The bytes after a PLY header, read a MiB at a time: walking 1e8 faces one seek at a time would
+// take minutes.
+class PlyBody {
+ public:
+  PlyBody(const fs::path& path, std::uintmax_t offset) : in_(path, std::ios::binary), offset_(offset) {
+    std::error_code error;
+    size_ = fs::file_size(path, error);
+    Fill();
+  }
+  std::uintmax_t Remaining() const { return size_ - std::min(size_, offset_ + position_); }
+  // Skips `bytes`; false when the file ends first.
+  bool Skip(std::uintmax_t bytes) {
+    if (bytes > Remaining()) return false;
+    position_ += bytes;
+    return true;
+  }
+  // The next `bytes` (at most 8) as an unsigned little- or big-endian integer.
+  bool Unsigned(size_t bytes, bool big_endian, std::uint64_t* value) {
+    unsigned char raw[8];
+    for (size_t i = 0; i < bytes; ++i) {
+      if (!Byte(&raw[i])) return false;
+    }
+    *value = 0;
+    for (size_t i = 0; i < bytes; ++i) *value |= std::uint64_t(raw[big_endian ? bytes - 1 - i : i]) << (8 * i);
+    return true;
+  }
+  // The next whitespace-separated word of an ASCII body. `*nul`: it holds a NUL byte, which
+  // assimp's parser takes for the end of a line, so the two would read different numbers.
+  bool Word(std::string* word, bool* nul) {
+    word->clear();
+    *nul = false;
+    unsigned char c;
+    do {
+      if (!Byte(&c)) return false;
+    } while (std::isspace(c));
+    do {
+      *nul = *nul || c == '\0';
+      if (word->size() < 64) *word += static_cast<char>(c);  // enough for any number
+      if (!Byte(&c)) return true;
+    } while (!std::isspace(c));
+    return true;
+  }
+
+ private:
+  bool Byte(unsigned char* c) {
+    if (position_ >= buffer_.size()) {
+      offset_ += position_;
+      position_ = 0;
+      Fill();
+      if (buffer_.empty()) return false;
+    }
+    *c = static_cast<unsigned char>(buffer_[position_++]);
+    return true;
+  }
+  void Fill() {
+    buffer_.assign(static_cast<size_t>(std::min<std::uintmax_t>(Remaining(), 1u << 20)), '\0');
+    in_.clear();
+    in_.seekg(static_cast<std::streamoff>(offset_));
+    in_.read(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    buffer_.resize(static_cast<size_t>(std::max<std::streamsize>(0, in_.gcount())));
+  }
+
+  std::ifstream in_;
+  std::uintmax_t offset_ = 0, size_ = 0;
+  std::string buffer_;
+  size_t position_ = 0;  // in buffer_
+};
+
+// One list of element `entry`: its count must fit the bytes left (a count of 4e9 made assimp
+// allocate 32 GB) and a face has 1 to kMaxPolygonCorners corners (a face of none failed an
+// assertion in assimp's triangulation, which aborts).
+void CheckPlyList(const fs::path& path, const PlyElement& element, unsigned long long entry,
+                  const PlyProperty& property, long double count, long double remaining, bool ascii) {
+  const std::string where = path.string() + ": PLY " + element.name + " " + std::to_string(entry) + " " + property.name;
+  if (count < 0) throw InputError(where + ": a list of negative length");
+  // ASCII: each entry a digit and all but the last a separator.
+  const long double needed = ascii ? 2 * count - 1 : count * property.bytes;
+  if (needed > remaining) {
+    std::ostringstream message;
+    message << where << ": a list of " << static_cast<unsigned long long>(count) << " entries, more than the "
+            << static_cast<unsigned long long>(remaining) << " bytes left in the file (a truncated or corrupt file)";
+    throw InputError(message.str());
+  }
+  const bool corners = element.name == "face" && (property.name == "vertex_indices" || property.name == "vertex_index");
+  if (corners && count == 0) throw InputError(where + ": a face of 0 corners");
+  if (corners && count > kMaxPolygonCorners) {
+    throw InputError(where + ": a face of " + std::to_string(static_cast<unsigned long long>(count)) +
+                     " corners; at most " + std::to_string(kMaxPolygonCorners) +
+                     " (triangulate it in the modelling tool; docs/limits.md)");
+  }
+}
+
+// Walks the entries of the elements that hold lists (fixed-size ones are skipped whole), checking
+// every list's length. Returns early where the body does not parse: assimp reports that.
+void CheckPlyLists(const fs::path& path, const PlyHeader& header) {
+  for (const PlyElement& element : header.elements) {
+    for (const PlyProperty& property : element.properties) {
+      if (!header.ascii && (property.bytes == 0 || (property.list && property.count_bytes == 0))) return;
+    }
+  }
+  PlyBody body(path, header.header_bytes);
+  std::string word;
+  bool nul = false;
+  // Reads the next ASCII word of `entry`; false at the end of the file.
+  auto next_word = [&](const PlyElement& element, unsigned long long entry) {
+    if (!body.Word(&word, &nul)) return false;
+    if (nul) {
+      throw InputError(path.string() + ": PLY " + element.name + " " + std::to_string(entry) +
+                       ": a NUL byte in an ASCII PLY (not a text file)");
+    }
+    return true;
+  };
+  for (const PlyElement& element : header.elements) {
+    if (!header.ascii && !element.HasList()) {
+      if (!body.Skip(element.count * element.min_bytes)) return;
+      continue;
+    }
+    for (unsigned long long entry = 0; entry < element.count; ++entry) {
+      for (const PlyProperty& property : element.properties) {
+        if (header.ascii) {
+          if (!next_word(element, entry)) return;
+          if (!property.list) continue;
+          const bool negative = word[0] == '-';
+          const std::string digits = word.substr(negative ? 1 : 0);
+          if (digits.empty() || digits.size() > 18 || digits.find_first_not_of("0123456789") != std::string::npos) return;
+          const long double count = negative ? -1.0L : static_cast<long double>(std::stoull(digits));
+          CheckPlyList(path, element, entry, property, count, body.Remaining(), true);
+          for (auto k = static_cast<unsigned long long>(count); k > 0; --k) {
+            if (!next_word(element, entry)) return;
+          }
+        } else if (!property.list) {
+          if (!body.Skip(property.bytes)) return;
+        } else {
+          std::uint64_t raw = 0;
+          if (!body.Unsigned(property.count_bytes, header.big_endian, &raw)) return;
+          const int bits = static_cast<int>(8 * property.count_bytes);
+          const bool negative = property.count_signed && bits < 64 && (raw >> (bits - 1)) != 0;
+          const long double count = negative ? -1.0L : static_cast<long double>(raw);
+          CheckPlyList(path, element, entry, property, count, body.Remaining(), false);
+          if (!body.Skip(raw * property.bytes)) return;
+        }
+      }
+    }
+  }
+}
+
+void CheckPly(const fs::path& path) {
+  const PlyHeader header = ReadPlyHeader(path);
+  const std::uintmax_t file_bytes = fs::file_size(path);
+  const std::uintmax_t body_bytes = file_bytes - std::min<std::uintmax_t>(header.header_bytes, file_bytes);
   long double needed = 0;
-  for (const Element& element : elements) {
+  for (const PlyElement& element : header.elements) {
     needed += static_cast<long double>(element.count) * element.min_bytes;
     if (needed > body_bytes) {
       throw InputError(path.string() + ": PLY header claims " + std::to_string(element.count) + " " + element.name +
@@ -130,6 +319,7 @@ void CheckPly(const fs::path& path) {
                        " bytes after the header can hold (a truncated or corrupt file)");
     }
   }
+  CheckPlyLists(path, header);
 }
 
 // ---- OBJ / MTL -------------------------------------------------------------------------------
@@ -246,23 +436,105 @@ void CheckGltfJson(const fs::path& path, const nlohmann::json& document, bool al
   }
 }
 
+std::uint32_t LittleEndian32(const unsigned char* bytes) {
+  return std::uint32_t(bytes[0]) | std::uint32_t(bytes[1]) << 8 | std::uint32_t(bytes[2]) << 16 |
+         std::uint32_t(bytes[3]) << 24;
+}
+
+// A GLB is a 12-byte header (magic, version, total length) and chunks of (length, type, data):
+// JSON first, then an optional BIN chunk that buffers[0] without a uri refers to. Every length
+// must lie within the file.
 void CheckGlb(const fs::path& path, bool allow_outside_files) {
   std::ifstream in(path, std::ios::binary);
-  unsigned char header[20];
-  if (!in.read(reinterpret_cast<char*>(header), sizeof header)) return;  // assimp reports it
-  auto u32 = [&](int at) {
-    return std::uint32_t(header[at]) | std::uint32_t(header[at + 1]) << 8 | std::uint32_t(header[at + 2]) << 16 |
-           std::uint32_t(header[at + 3]) << 24;
-  };
-  if (std::memcmp(header, "glTF", 4) != 0 || std::memcmp(header + 16, "JSON", 4) != 0) return;
-  const std::uint32_t json_bytes = u32(12);
-  if (json_bytes > fs::file_size(path) - 20) {
-    throw InputError(path.string() + ": GLB JSON chunk claims " + std::to_string(json_bytes) +
-                     " bytes, more than the file holds");
+  unsigned char header[12];
+  if (!in.read(reinterpret_cast<char*>(header), sizeof header) || std::memcmp(header, "glTF", 4) != 0) {
+    return;  // assimp reports it
   }
-  std::string text(json_bytes, '\0');
-  in.read(text.data(), json_bytes);
-  CheckGltfJson(path, ParseJsonStrict(text, path.string()), allow_outside_files);
+  const std::uintmax_t file_bytes = fs::file_size(path);
+  const std::uint32_t total = LittleEndian32(header + 8);
+  if (total > file_bytes) {
+    throw InputError(path.string() + ": GLB header claims " + std::to_string(total) + " bytes; the file has " +
+                     std::to_string(file_bytes) + " (a truncated or corrupt file)");
+  }
+  std::string json_text;
+  std::uintmax_t bin_bytes = 0;
+  bool has_bin = false;
+  std::uintmax_t offset = 12;
+  for (int chunk = 0; offset + 8 <= total; ++chunk) {
+    unsigned char chunk_header[8];
+    in.seekg(static_cast<std::streamoff>(offset));
+    if (!in.read(reinterpret_cast<char*>(chunk_header), sizeof chunk_header)) break;
+    const std::uint32_t length = LittleEndian32(chunk_header);
+    const std::string type(reinterpret_cast<const char*>(chunk_header + 4), 4);
+    if (length > total - offset - 8) {
+      throw InputError(path.string() + ": GLB chunk " + std::to_string(chunk) + " at byte " + std::to_string(offset) +
+                       " claims " + std::to_string(length) + " bytes, more than the " +
+                       std::to_string(total - offset - 8) + " left in the file");
+    }
+    if (chunk == 0) {
+      if (type != std::string("JSON", 4)) return;  // assimp reports it
+      json_text.resize(length);
+      in.read(json_text.data(), length);
+    } else if (type == std::string("BIN\0", 4) && !has_bin) {
+      has_bin = true;
+      bin_bytes = length;
+    }
+    offset += 8 + std::uintmax_t{length};
+  }
+  if (json_text.empty()) return;
+  const nlohmann::json document = ParseJsonStrict(json_text, path.string());
+  CheckGltfJson(path, document, allow_outside_files);
+  // buffers[0] without a uri is the BIN chunk: its byteLength must fit in it.
+  if (!document.is_object() || !document.contains("buffers") || !document["buffers"].is_array() ||
+      document["buffers"].empty()) {
+    return;
+  }
+  const nlohmann::json& buffer = document["buffers"][0];
+  if (!buffer.is_object() || buffer.contains("uri") || !buffer.contains("byteLength") ||
+      !buffer["byteLength"].is_number()) {
+    return;
+  }
+  const double claimed = buffer["byteLength"].get<double>();
+  if (claimed > static_cast<double>(bin_bytes)) {
+    std::ostringstream message;
+    message << path.string() << ": buffers[0].byteLength = " << claimed << ": more than the " << bin_bytes
+            << " bytes of the GLB's BIN chunk" << (has_bin ? "" : " (the file has none)");
+    throw InputError(message.str());
+  }
+}
+
+// ---- STL -------------------------------------------------------------------------------------
+
+// A binary STL is an 80-byte header, a triangle count n and 50 bytes per triangle; assimp reads a
+// file as binary only when it has exactly 84 + 50 n bytes, else as ASCII when it starts with
+// "solid" and its first 500 bytes are ASCII (binary headers often start with "solid" too).
+void CheckStl(const fs::path& path) {
+  const std::uintmax_t file_bytes = fs::file_size(path);
+  std::ifstream in(path, std::ios::binary);
+  std::string start(500, '\0');
+  in.read(start.data(), static_cast<std::streamsize>(start.size()));
+  start.resize(static_cast<size_t>(in.gcount()));
+  const size_t first = start.find_first_not_of(" \t\r\n");
+  const bool ascii = first != std::string::npos && Lower(start.substr(first, 5)) == "solid" &&
+                     std::none_of(start.begin(), start.end(), [](char c) { return static_cast<unsigned char>(c) > 127; });
+  if (start.size() < 84) {
+    if (ascii) return;
+    throw InputError(path.string() + ": a binary STL of " + std::to_string(file_bytes) +
+                     " bytes, shorter than its 84-byte header");
+  }
+  const std::uint64_t triangles = LittleEndian32(reinterpret_cast<const unsigned char*>(start.data()) + 80);
+  const std::uint64_t expected = 84 + 50 * triangles;
+  if (expected != file_bytes) {
+    if (ascii) return;
+    throw InputError(path.string() + ": binary STL claims " + std::to_string(triangles) + " triangles (84 + 50 x " +
+                     std::to_string(triangles) + " = " + std::to_string(expected) + " bytes); the file has " +
+                     std::to_string(file_bytes) + " bytes (a truncated or corrupt file)");
+  }
+  if (3 * triangles > kMaxMeshElements) {
+    throw InputError(path.string() + ": binary STL of " + std::to_string(triangles) + " triangles, " +
+                     std::to_string(3 * triangles) + " vertices; at most " + std::to_string(kMaxMeshElements) +
+                     " (docs/limits.md)");
+  }
 }
 
 }  // namespace
@@ -288,6 +560,7 @@ void CheckModelFiles(const fs::path& path, bool allow_outside_files) {
   else if (extension == ".obj") CheckObj(path, allow_outside_files);
   else if (extension == ".gltf") CheckGltfJson(path, ReadJsonFile(path, "glTF file", kMaxMaterialBytes), allow_outside_files);
   else if (extension == ".glb") CheckGlb(path, allow_outside_files);
+  else if (extension == ".stl") CheckStl(path);
 }
 
 }  // namespace nook

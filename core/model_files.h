@@ -12,7 +12,11 @@ namespace nook {
 // Throws nook::InputError unless:
 //  - `path` is a regular file of at most kMaxMeshBytes (core/limits.h);
 //  - a PLY's header is well formed and its element counts fit the file's size (each element takes
-//    at least its binary size, or 2 bytes per property in ASCII) and kMaxMeshElements;
+//    at least its binary size, or 2 bytes per property in ASCII) and kMaxMeshElements, and each
+//    list in the body (a face's corners) fits the bytes left, a face has 1 to kMaxPolygonCorners
+//    corners, and an ASCII body holds no NUL byte;
+//  - a binary STL has exactly 84 + 50 n bytes for its n triangles, 3 n at most kMaxMeshElements;
+//  - a GLB's header and chunk lengths lie within the file, buffers[0] within its BIN chunk;
 //  - an OBJ's faces have at most kMaxPolygonCorners corners, and its mtllib files (and their
 //    map_* textures) are regular files of at most kMaxMaterialBytes;
 //  - a glTF's buffers[].uri and images[].uri are data: URIs or regular files;

@@ -4,13 +4,25 @@
 #include <tbb/parallel_for.h>
 
 #include <cmath>
+#include <limits>
 
 #include "core/orientation.h"
+#include "evaluation/terrain.h"
 
 namespace nook::evaluation {
 
 std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster& caster, const ExposureOptions& options) {
   const OpenSpaceProbe probe(caster, options.sphere_directions, options.min_cos_normal, options.offset_m);
+  // A terrain mesh is open at its edges, so surface under it (a wall's foot buried in a slope)
+  // finds a way out sideways: such an element is closed when the first surface straight above
+  // it is terrain.
+  const Terrain terrain = DetectTerrain(caster.mesh());
+  auto under_terrain = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& normal) {
+    if (terrain.triangles == 0) return false;
+    const RayHit hit = caster.Intersect({x + options.offset_m * normal, Eigen::Vector3d::UnitZ(), 0.0,
+                                         std::numeric_limits<double>::infinity()});
+    return hit.hit && terrain.mask[hit.triangle] != 0;
+  };
   std::vector<uint8_t> exposed(model.total_samples, 1);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, model.frames.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
@@ -20,7 +32,8 @@ std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster&
       const int64_t first = model.element_begin[f.triangle];
       for (int j = 0; j < k * k; ++j) {
         const Eigen::Vector2d b = SampleBarycentric(k, j);
-        exposed[first + j] = probe.Open(f.a_m + b.x() * f.edge1_m + b.y() * f.edge2_m, f.normal) ? 1 : 0;
+        const Eigen::Vector3d x = f.a_m + b.x() * f.edge1_m + b.y() * f.edge2_m;
+        exposed[first + j] = probe.Open(x, f.normal) && !under_terrain(x, f.normal) ? 1 : 0;
       }
     }
   });

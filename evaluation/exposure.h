@@ -5,7 +5,9 @@
 //
 // A sample is exposed when its normal, or one of a fixed set of directions over its normal's
 // hemisphere (a Fibonacci sphere, directions within ~84 degrees of the normal), leaves the model
-// without hitting anything. The evaluation counts only exposed elements in the target area
+// without hitting anything, and the first surface straight above it is not terrain (terrain.h:
+// a terrain mesh is open at its edges, so a wall's foot buried in a slope would otherwise find a
+// way out under it). The evaluation counts only exposed elements in the target area
 // (docs/evaluation.md "Target surface").
 #pragma once
 

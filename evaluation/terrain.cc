@@ -6,24 +6,11 @@
 #include <unordered_map>
 
 #include "core/pose.h"
+#include "core/union_find.h"
 
 namespace nook::evaluation {
 namespace {
 
-// Union-find over mesh triangles (path halving, union by index: deterministic).
-struct Pieces {
-  std::vector<int> parent;
-  explicit Pieces(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int Find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void Join(int a, int b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 // A corner's position welded to 1 mm, as a hash key.
 uint64_t WeldKey(const Eigen::Vector3f& p) {
@@ -42,13 +29,13 @@ Terrain DetectTerrain(const Mesh& mesh, const TerrainOptions& options) {
   std::vector<uint8_t> up(n, 0);
   for (int t = 0; t < n; ++t) up[t] = mesh.FaceNormal(t).z() >= min_nz && mesh.TriangleArea(t) > 0;
 
-  Pieces pieces(n);
+  UnionFind pieces(n);
   std::unordered_map<uint64_t, int> first_at;  // welded corner -> first up-facing triangle there
   for (int t = 0; t < n; ++t) {
     if (!up[t]) continue;
     for (int k = 0; k < 3; ++k) {
       const auto [it, inserted] = first_at.emplace(WeldKey(mesh.positions[mesh.triangles[t][k]]), t);
-      if (!inserted) pieces.Join(t, it->second);
+      if (!inserted) pieces.Unite(t, it->second);
     }
   }
 

@@ -11,6 +11,7 @@
 #include "core/mesh_io.h"
 #include "core/pose.h"
 #include "core/union_find.h"
+#include "evaluation/terrain.h"
 
 namespace nook::planner {
 namespace {
@@ -328,8 +329,11 @@ ResolvedObject ResolveAuto(const Mission& mission, const PhotographicObjectSpec&
   // Buildings: triangles connected through welded corners.
   std::vector<int> selected;
   UnionFind components(mesh.NumVertices());
+  // Terrain is context, not a building: the same rule as the evaluation's target (a sloping
+  // ground would otherwise be "a building" flown over with a nadir grid).
+  const evaluation::Terrain terrain = evaluation::DetectTerrain(mesh);
   for (int t = 0; t < mesh.NumTriangles(); ++t) {
-    if (mesh.TriangleArea(t) <= 0 || !InRegion(mesh, t, object.region_m)) continue;
+    if (mesh.TriangleArea(t) <= 0 || terrain.mask[t] || !InRegion(mesh, t, object.region_m)) continue;
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (int k = 0; k < 3; ++k) {
       lo = std::min(lo, mesh.Vertex(mesh.triangles[t][k]).z());

@@ -12,6 +12,7 @@
 #include "core/logging.h"
 #include "core/pose.h"
 #include "planner/photographic_objects.h"
+#include "planner/safety.h"
 #include "planner/strip_units.h"
 
 namespace nook::planner {
@@ -289,9 +290,27 @@ Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& cast
       break;
     }
   }
-  if (slid + pulled > 0) {
-    NOOK_LOG(kDebug) << slid << " viewpoints slid along their strips and " << pulled
-                     << " came nearer their targets to keep the clearance";
+  // Still too close, to the ground rising beneath a low strip (a wall on a slope): rise, up to
+  // half of d, still aimed at the target. The distance, and so the GSD, grows by at most 12 %.
+  int lifted = 0;
+  constexpr double kLiftMarginM = 0.1;
+  for (size_t i = 0; i < refs.size(); ++i) {
+    if (!too_close[i]) continue;
+    Viewpoint& v = pending[refs[i].first].strip.viewpoints[refs[i].second];
+    const int steps = 16;
+    for (int k = 1; k <= steps; ++k) {
+      const Eigen::Vector3d position = v.position_m + Eigen::Vector3d::UnitZ() * (0.5 * geometry.stand_off_m * k / steps);
+      if (caster.Nearest(position, clearance + kLiftMarginM).found) continue;  // not just at the boundary
+      v.position_m = position;
+      AimAt(&v, v.target_m);
+      too_close[i] = 0;
+      ++lifted;
+      break;
+    }
+  }
+  if (slid + pulled + lifted > 0) {
+    NOOK_LOG(kDebug) << slid << " viewpoints slid along their strips, " << pulled
+                     << " came nearer their targets and " << lifted << " rose to keep the clearance";
   }
   std::vector<Ray> sight_rays(refs.size());
   for (size_t i = 0; i < refs.size(); ++i) {

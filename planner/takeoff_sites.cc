@@ -5,6 +5,8 @@
 #include <limits>
 #include <numeric>
 
+#include "core/union_find.h"
+
 namespace nook::planner {
 namespace {
 
@@ -31,11 +33,6 @@ Box2 StripBox(const Strip& strip) {
   return box;
 }
 
-int Find(std::vector<int>* parent, int i) {
-  while ((*parent)[i] != i) i = (*parent)[i] = (*parent)[(*parent)[i]];
-  return i;
-}
-
 }  // namespace
 
 std::optional<Eigen::Vector3d> SafeHeight(const SafetyChecker& safety, const Eigen::Vector3d& takeoff, double margin_m) {
@@ -48,7 +45,11 @@ std::optional<Eigen::Vector3d> SafeHeight(const SafetyChecker& safety, const Eig
 }
 
 bool ColumnClear(const SafetyChecker& safety, const Eigen::Vector3d& takeoff, const Eigen::Vector3d& top) {
-  return !safety.CrossesProxy(takeoff, top) && safety.SegmentSafe(top, top);
+  // From kTakeoffSurveyToleranceM up: a take-off point given on sloping ground sits a few
+  // millimetres inside it as often as above it (rounding, survey error), and the column would
+  // cross the ground it stands on. A roof or an overhang above the site still crosses it.
+  const Eigen::Vector3d foot = takeoff + Eigen::Vector3d::UnitZ() * std::min(kTakeoffSurveyToleranceM, top.z() - takeoff.z());
+  return !safety.CrossesProxy(foot, top) && safety.SegmentSafe(top, top);
 }
 
 std::optional<Eigen::Vector3d> TakeoffBeside(const Mission& mission, const RayCaster& caster, const GroundModel& ground,
@@ -134,19 +135,16 @@ std::vector<TakeoffSite> ChooseTakeoffSites(const Mission& mission, const RayCas
   // Single linkage over the strips' boxes (union-find; the first strip of a group names it).
   std::vector<Box2> boxes;
   for (int s : used) boxes.push_back(StripBox(strips[s]));
-  std::vector<int> parent(used.size());
-  std::iota(parent.begin(), parent.end(), 0);
+  UnionFind groups(static_cast<int>(used.size()));
   for (size_t i = 0; i < used.size(); ++i) {
     for (size_t j = i + 1; j < used.size(); ++j) {
-      if (boxes[i].Gap(boxes[j]) > options.cluster_gap_m) continue;
-      const int a = Find(&parent, static_cast<int>(i)), b = Find(&parent, static_cast<int>(j));
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+      if (boxes[i].Gap(boxes[j]) <= options.cluster_gap_m) groups.Unite(static_cast<int>(i), static_cast<int>(j));
     }
   }
   std::vector<int> site_of_root(used.size(), -1);
   std::vector<Box2> site_boxes;
   for (size_t i = 0; i < used.size(); ++i) {
-    const int root = Find(&parent, static_cast<int>(i));
+    const int root = groups.Find(static_cast<int>(i));
     if (site_of_root[root] < 0) {
       site_of_root[root] = static_cast<int>(sites.size());
       sites.push_back({Eigen::Vector3d::Zero(), {}});

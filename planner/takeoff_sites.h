@@ -45,7 +45,10 @@ struct TakeoffSite {
 // min altitude), or nothing below the maximum altitude.
 std::optional<Eigen::Vector3d> SafeHeight(const SafetyChecker& safety, const Eigen::Vector3d& takeoff,
                                           double margin_m);
-// The take-off column [takeoff, top] crosses no surface and `top` is safe.
+// How far a take-off point may lie inside the ground it stands on (rounding, survey error).
+constexpr double kTakeoffSurveyToleranceM = 0.5;
+// The take-off column [takeoff, top] crosses no surface (from kTakeoffSurveyToleranceM above
+// the take-off point) and `top` is safe.
 bool ColumnClear(const SafetyChecker& safety, const Eigen::Vector3d& takeoff, const Eigen::Vector3d& top);
 
 // A take-off point beside `viewpoints` (those it serves), on the ground: of the candidates

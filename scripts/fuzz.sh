@@ -4,12 +4,13 @@
 # (apt-get install clang libclang-rt-14-dev), builds fuzz_TARGET through the shared build lock and
 # runs it on the seeds in tests/fuzz/corpus/TARGET; new inputs go to build-fuzz/corpus/TARGET,
 # findings (crash-*, leak-*, timeout-*, oom-*) to build-fuzz/findings/TARGET. Exit 0: no finding.
+# NOOK_FUZZ_BUILD=build-asan runs the targets scripts/sanitize.sh built there instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 target=${1:?usage: scripts/fuzz.sh mission|plan|mesh SECONDS}
 seconds=${2:-60}
 case "$target" in mission|plan|mesh) ;; *) echo "unknown fuzz target: $target (mission, plan, mesh)" >&2; exit 2 ;; esac
-build=build-fuzz
+build=${NOOK_FUZZ_BUILD:-build-fuzz}
 flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=undefined,float-cast-overflow -fsanitize=fuzzer-no-link -g -O1"
 if [ ! -f "$build/CMakeCache.txt" ]; then
   flock /tmp/nook-build.lock cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -17,6 +17,7 @@ packages=(
   libgtest-dev libgmock-dev
   colmap                           # tests: colmap model_converter reads our text model (CPU only)
   unzip zlib1g-dev                 # tests unzip the DJI KMZ; zlib compresses the report PNGs
+  clang libclang-rt-14-dev lld     # scripts/sanitize.sh, scripts/fuzz.sh: ASan, UBSan, libFuzzer runtimes
 )
 
 SUDO=""

@@ -21,13 +21,30 @@ struct NookResult {
   std::string output;
 };
 
+// The sanitizer build (scripts/sanitize.sh): ASan reserves terabytes of address space for its
+// shadow memory, so `ulimit -v` would stop every run; its hard_rss_limit_mb bounds the memory
+// instead (shadow and quarantine about double it), and the instrumented binary gets 4 x the time.
+#if defined(__SANITIZE_ADDRESS__)
+#define NOOK_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define NOOK_TEST_ASAN 1
+#endif
+#endif
+
 // Runs `cd dir && ulimit -v memory_kb && timeout seconds nook arguments`.
 inline NookResult RunNookIn(const std::filesystem::path& dir, const std::string& arguments, int seconds = 10,
                             long memory_kb = 2'000'000) {
   NookResult result;
-  const std::string command = "cd '" + dir.string() + "' && ulimit -c 0 && ulimit -v " + std::to_string(memory_kb) +
-                              " && timeout -s KILL " + std::to_string(seconds) + " " + NookBinary().string() + " " +
-                              arguments;
+#ifdef NOOK_TEST_ASAN
+  const std::string memory_limit = "export ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=" +
+                                   std::to_string(2 * memory_kb / 1024) + "\"";
+  seconds *= 4;
+#else
+  const std::string memory_limit = "ulimit -v " + std::to_string(memory_kb);
+#endif
+  const std::string command = "cd '" + dir.string() + "' && ulimit -c 0 && " + memory_limit + " && timeout -s KILL " +
+                              std::to_string(seconds) + " " + NookBinary().string() + " " + arguments;
   result.status = RunCommand(command, &result.output);
   return result;
 }

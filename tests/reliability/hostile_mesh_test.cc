@@ -45,6 +45,103 @@ TEST_F(HostileMeshTest, PlyHeaderCountsAgainstTheFileSize) {
   ExpectMeshRefused("liar.ply", {"liar.ply: PLY header claims 10000000 vertex elements, more than the 26 bytes"});
 }
 
+// A binary little-endian PLY of one triangle whose face list claims `corners` entries (count
+// type `count_type`), followed by `index_bytes` bytes of indices.
+std::string BinaryPlyFace(const std::string& count_type, uint32_t corners, size_t index_bytes) {
+  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                    "property float z\nelement face 1\nproperty list " + count_type + " int vertex_indices\nend_header\n";
+  const float vertices[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  ply.append(reinterpret_cast<const char*>(vertices), sizeof vertices);
+  const size_t count_bytes = count_type == "uint" ? 4 : count_type == "ushort" ? 2 : 1;
+  for (size_t i = 0; i < count_bytes; ++i) ply += static_cast<char>((corners >> (8 * i)) & 0xff);
+  return ply + std::string(index_bytes, '\0');
+}
+
+TEST_F(HostileMeshTest, PlyFaceListsAgainstTheFileSize) {
+  // A list count of 4e9 made assimp allocate 32 GB (ASCII and binary alike).
+  std::string ascii = kPlyHeader;
+  ascii.replace(ascii.find("uchar"), 5, "uint");
+  WriteText(dir_ / "ascii.ply", ascii + "0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n");
+  ExpectMeshRefused("ascii.ply", {"ascii.ply: PLY face 0 vertex_indices: a list of 4000000000 entries, more than the "
+                                  "6 bytes left in the file (a truncated or corrupt file)"});
+  WriteText(dir_ / "binary.ply", BinaryPlyFace("uint", 4000000000u, 12));
+  ExpectMeshRefused("binary.ply", {"binary.ply: PLY face 0 vertex_indices: a list of 4000000000 entries, more than the "
+                                   "12 bytes left in the file"});
+  // As many bytes as it claims, but a 2000-corner polygon: triangulating it is quadratic.
+  WriteText(dir_ / "corners.ply", BinaryPlyFace("ushort", 2000, 8000));
+  ExpectMeshRefused("corners.ply", {"corners.ply: PLY face 0 vertex_indices: a face of 2000 corners; at most 1000"});
+  // A face of no corners failed an assertion in assimp's triangulation (SIGABRT; found by
+  // fuzz_mesh), and so did a NUL byte that assimp read as the end of the vertex lines.
+  WriteText(dir_ / "empty.ply", std::string(kPlyHeader) + "0 0 0\n1 0 0\n0 1 0\n0\n");
+  ExpectMeshRefused("empty.ply", {"empty.ply: PLY face 0 vertex_indices: a face of 0 corners"});
+  WriteText(dir_ / "nul.ply", std::string(kPlyHeader) + "0 0 0\n1 0 0\n0" + std::string(7, '\0') + "y 1 2\n");
+  ExpectMeshRefused("nul.ply", {"nul.ply: PLY vertex 2: a NUL byte in an ASCII PLY (not a text file)"});
+  // What assimp's lenient parser makes of a broken line: a face count "x" became a face of none.
+  std::string two_faces = kPlyHeader;
+  two_faces.replace(two_faces.find("face 1"), 6, "face 2");
+  WriteText(dir_ / "x.ply", two_faces + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\nx\n");
+  ExpectMeshRefused("x.ply", {"x.ply: mesh \"", "face 1 has 0 corners; 1 to 1000 are read"});
+  // The same file with a triangle reads.
+  WriteText(dir_ / "ok.ply", BinaryPlyFace("uchar", 3, 0) + std::string("\0\0\0\0\1\0\0\0\2\0\0\0", 12));
+  const testing::NookResult ok = RunNookIn(dir_, "info ok.ply");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("triangles: 1"), std::string::npos) << ok.output;
+}
+
+TEST_F(HostileMeshTest, BinaryStlTriangleCountAgainstTheFileSize) {
+  // 84 + 50 n bytes: one triangle's worth of data claiming a million.
+  std::string stl(80, ' ');
+  const uint32_t claimed = 1000000;
+  stl.append(reinterpret_cast<const char*>(&claimed), 4);
+  stl += std::string(50, '\0');
+  WriteText(dir_ / "short.stl", stl);
+  ExpectMeshRefused("short.stl", {"short.stl: binary STL claims 1000000 triangles (84 + 50 x 1000000 = 50000084 bytes); "
+                                  "the file has 134 bytes"});
+  WriteText(dir_ / "tiny.stl", "\x01\x02");
+  ExpectMeshRefused("tiny.stl", {"tiny.stl: a binary STL of 2 bytes, shorter than its 84-byte header"});
+  // ASCII STL is read as before.
+  WriteText(dir_ / "ascii.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+                                "endloop\nendfacet\nendsolid t\n");
+  const testing::NookResult ok = RunNookIn(dir_, "info ascii.stl");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("triangles: 1"), std::string::npos) << ok.output;
+}
+
+// A GLB of one triangle: header, JSON chunk (padded to 4 bytes), BIN chunk of three vertices.
+// `total` and `bin_length` (when not 0) replace the lengths written in the header and the BIN chunk.
+std::string Glb(const json& document, uint32_t total = 0, uint32_t bin_length = 0) {
+  auto u32 = [](uint32_t value) { return std::string(reinterpret_cast<const char*>(&value), 4); };
+  std::string text = document.dump();
+  text.resize((text.size() + 3) / 4 * 4, ' ');
+  const float vertices[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const std::string bin(reinterpret_cast<const char*>(vertices), sizeof vertices);
+  const std::string chunks = u32(uint32_t(text.size())) + "JSON" + text + u32(bin_length ? bin_length : uint32_t(bin.size())) +
+                             std::string("BIN\0", 4) + bin;
+  return "glTF" + u32(2) + u32(total ? total : uint32_t(12 + chunks.size())) + chunks;
+}
+
+TEST_F(HostileMeshTest, GlbLengthsAgainstTheFileSize) {
+  const json triangle = json::parse(R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 36}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "max": [1, 1, 0], "min": [0, 0, 0]}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}], "nodes": [{"mesh": 0}],
+      "scenes": [{"nodes": [0]}], "scene": 0})");
+  WriteText(dir_ / "ok.glb", Glb(triangle));
+  const testing::NookResult ok = RunNookIn(dir_, "info ok.glb");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("triangles: 1"), std::string::npos) << ok.output;
+  const size_t size = fs::file_size(dir_ / "ok.glb");
+
+  WriteText(dir_ / "total.glb", Glb(triangle, 1000000));
+  ExpectMeshRefused("total.glb", {"total.glb: GLB header claims 1000000 bytes; the file has " + std::to_string(size)});
+  WriteText(dir_ / "chunk.glb", Glb(triangle, 0, 1000000));
+  ExpectMeshRefused("chunk.glb", {"chunk.glb: GLB chunk 1 at byte ", "claims 1000000 bytes, more than the 36 left in the file"});
+  json long_buffer = triangle;
+  long_buffer["buffers"][0]["byteLength"] = 1000000;
+  WriteText(dir_ / "buffer.glb", Glb(long_buffer));
+  ExpectMeshRefused("buffer.glb", {"buffer.glb: buffers[0].byteLength = 1e+06: more than the 36 bytes of the GLB's BIN chunk"});
+}
+
 TEST_F(HostileMeshTest, BadIndexAndNanVertex) {
   WriteText(dir_ / "index.ply", std::string(kPlyHeader) + "0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n");
   // Was "core/mesh.cc:49: check failed".
@@ -84,6 +181,33 @@ TEST_F(HostileMeshTest, MaterialLibraryThatIsNotARegularFile) {
   ExpectRefused(RunNookIn(dir_, "info pipe.obj"), {"pipe.obj: mesh file is a FIFO"});
 }
 
+// A COLLADA triangle whose material's diffuse texture is the image `texture`.
+std::string ColladaTriangle(const std::string& texture) {
+  return R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+ <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+ <library_images><image id="img"><init_from>)" + texture + R"(</init_from></image></library_images>
+ <library_effects><effect id="fx"><profile_COMMON>
+  <newparam sid="surf"><surface type="2D"><init_from>img</init_from></surface></newparam>
+  <newparam sid="samp"><sampler2D><source>surf</source></sampler2D></newparam>
+  <technique sid="common"><lambert><diffuse><texture texture="samp" texcoord="uv"/></diffuse></lambert></technique>
+ </profile_COMMON></effect></library_effects>
+ <library_materials><material id="mat" name="mat"><instance_effect url="#fx"/></material></library_materials>
+ <library_geometries><geometry id="g"><mesh>
+  <source id="p"><float_array id="pa" count="9">0 0 0 10 0 0 0 10 0</float_array><technique_common>
+   <accessor source="#pa" count="3" stride="3"><param name="X" type="float"/><param name="Y" type="float"/>
+   <param name="Z" type="float"/></accessor></technique_common></source>
+  <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+  <triangles material="m" count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+ </mesh></geometry></library_geometries>
+ <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g"><bind_material>
+  <technique_common><instance_material symbol="m" target="#mat"/></technique_common></bind_material>
+ </instance_geometry></node></visual_scene></library_visual_scenes>
+ <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+)";
+}
+
 TEST_F(HostileMeshTest, FilesOutsideTheModelsFolder) {
   fs::create_directories(dir_ / "model");
   WriteText(dir_ / "secret.jpg", "not for the model");
@@ -109,6 +233,17 @@ TEST_F(HostileMeshTest, FilesOutsideTheModelsFolder) {
   WriteText(dir_ / "model" / "tex.mtl", "newmtl a\nmap_Kd -s 1 1 1 ../secret.jpg\n");
   WriteText(dir_ / "model" / "tex.obj", std::string("mtllib tex.mtl\nusemtl a\n") + kTriangle);
   ExpectRefused(RunNookIn(dir_, "info model/tex.obj"), {"model/tex.mtl:2: texture \"../secret.jpg\" lies outside"});
+  // COLLADA (and FBX, 3DS, ...): the texture assimp reports is refused the same way; was a warning.
+  WriteText(dir_ / "model" / "t.dae", ColladaTriangle("../secret.jpg"));
+  ExpectRefused(RunNookIn(dir_, "info model/t.dae"),
+                {"model/t.dae: material \"", "texture \"../secret.jpg\" lies outside the model's folder",
+                 "proxy.allow_outside_files: true"});
+  json allowed = testing::BoxMission("model/t.dae");
+  allowed["proxy"]["allow_outside_files"] = true;
+  std::ofstream(dir_ / "allowed.json") << allowed.dump();
+  const testing::NookResult read = RunNookIn(dir_, "validate allowed.json");
+  EXPECT_EQ(read.status, 0) << read.output;
+  EXPECT_NE(read.output.find("allowed.json: valid"), std::string::npos) << read.output;
   // Inside the folder (and a missing texture) is fine.
   WriteText(dir_ / "model" / "ok.mtl", "newmtl a\nmap_Kd missing.jpg\n");
   WriteText(dir_ / "model" / "ok.obj", std::string("mtllib ok.mtl\nusemtl a\n") + kTriangle);

@@ -43,7 +43,7 @@ TEST_F(HostileMissionTest, TheBoxMissionItselfIsValid) {
 TEST_F(HostileMissionTest, ClearanceOutOfRange) {
   json m = testing::BoxMission();
   m["requirements"]["min_clearance_m"] = 1e308;  // was an Embree assertion (SIGABRT) in plan
-  ExpectMissionRefused(m, {"m.json: requirements.min_clearance_m = 1e+308: must be within +-1e+08 m"});
+  ExpectMissionRefused(m, {"m.json: requirements.min_clearance_m = 1e+308: must be in (0, 100] m"});
   m["requirements"]["min_clearance_m"] = 150;
   ExpectMissionRefused(m, {"m.json: requirements.min_clearance_m = 150: must be in (0, 100] m"});
 }
@@ -137,6 +137,8 @@ TEST_F(HostileMissionTest, FlightModelOutOfRange) {
 
 TEST_F(HostileMissionTest, SpacingsThatWouldNeedMillionsOfPhotos) {
   json m = testing::BoxMission();
+  m["requirements"]["gsd_m"] = 1e308;  // named with its own limit, not the +-1e8 m of every *_m key
+  ExpectMissionRefused(m, {"m.json: requirements.gsd_m = 1e+308: must be at most 1 m"});
   m["requirements"]["gsd_m"] = 1e-9;
   ExpectMissionRefused(m, {"m.json: requirements.gsd_m = 1e-09: must be at least 0.0001 m"});
   m = testing::BoxMission();
@@ -183,7 +185,7 @@ TEST_F(HostileMissionTest, EvaluationSampleBudget) {
   m["evaluation"]["samples_per_m2"] = 10000;
   std::ofstream(dir_ / "m.json") << m.dump();
   ExpectRefused(RunNookIn(dir_, "validate m.json", 30),
-                {"m.json: evaluation.samples_per_m2 = 1e+04 gives 1.03e+08 samples on the model's 5.02e+06 m2; at most 1e+08"});
+                {"m.json: evaluation.samples_per_m2 = 1e+04 gives 4.11e+08 samples on the model's 5.02e+06 m2; at most 1e+08"});
 }
 
 TEST_F(HostileMissionTest, DeeplyNestedJson) {
