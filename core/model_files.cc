@@ -115,6 +115,9 @@ PlyHeader ReadPlyHeader(const fs::path& path) {
     if (keyword == "format") {
       std::string format;
       words >> format;
+      if (format != "ascii" && format != "binary_little_endian" && format != "binary_big_endian") {
+        fail("unknown format \"" + format.substr(0, 32) + "\" (ascii, binary_little_endian, binary_big_endian)");
+      }
       header.ascii = format == "ascii";
       header.big_endian = format == "binary_big_endian";
     } else if (keyword == "element") {
@@ -152,8 +155,17 @@ PlyHeader ReadPlyHeader(const fs::path& path) {
       element.min_bytes += header.ascii ? 2 : std::max<size_t>(1, property.list ? property.count_bytes : property.bytes);
       element.properties.push_back(property);
     } else if (keyword == "end_header") {
+      // Exactly the keyword on its line (a CR before the LF allowed): assimp starts the body
+      // after any whitespace, this reader after the line end, and the two must read the same.
+      std::string exact = line;
+      if (!exact.empty() && exact.back() == '\r') exact.pop_back();
+      if (exact != "end_header") fail("\"end_header\" must stand alone on its line");
       ended = true;
       break;
+    } else if (keyword != "comment" && keyword != "obj_info" && !keyword.empty()) {
+      // assimp's reader skips what it does not know, and some such headers hang it.
+      fail("unknown header keyword \"" + keyword.substr(0, 32) + "\" (format, element, property, comment, "
+           "obj_info, end_header)");
     }
   }
   if (!ended) fail("no end_header in the first MiB");

@@ -2,14 +2,14 @@
 # The sanitizer suite (issue #18; scripts/test.sh runs it after the Release suite): builds in
 # build-asan, with Debian's clang, ASan + UBSan + float-cast-overflow (GCC's `undefined` lacks it),
 # only what the tests that take input need, runs those tests through CTest, then each libFuzzer
-# target for NOOK_FUZZ_SECONDS (default 20) on its seed corpus (scripts/fuzz.sh). Any sanitizer
-# report fails the run. NOOK_SANITIZE_JOBS sets the build's parallelism (default: all cores).
+# target on its seed corpus for a fixed number of inputs from a fixed seed (scripts/fuzz.sh
+# NOOK_FUZZ_RUNS: deterministic, so a finding fails CI every time or never; about 10-20 s each
+# here). Any sanitizer report fails the run. NOOK_SANITIZE_JOBS sets the build's parallelism (default: all cores).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 build=build-asan
 jobs=${NOOK_SANITIZE_JOBS:-$(nproc 2>/dev/null || echo 2)}
-fuzz_seconds=${NOOK_FUZZ_SECONDS:-20}
 
 # The tests that read missions, plans and models: core (the readers, mission parsing), the CLI on
 # hostile input (tests/reliability), `nook validate`, `nook info` and `nook check` (plan reading).
@@ -46,8 +46,10 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 900 -R "$regex"
 tested=$SECONDS
 
+# Inputs per target: mesh loading runs ~100 inputs/s under ASan here, the JSON readers ~2,000.
+declare -A fuzz_runs=([mission]=20000 [plan]=20000 [mesh]=1500)
 for target in mission plan mesh; do
-  NOOK_FUZZ_BUILD="$build" bash scripts/fuzz.sh "$target" "$fuzz_seconds"
+  NOOK_FUZZ_BUILD="$build" NOOK_FUZZ_RUNS="${fuzz_runs[$target]}" bash scripts/fuzz.sh "$target" 0
 done
 fuzzed=$SECONDS
 echo "sanitize: configure $((configured - start)) s, build $((built - configured)) s, ${#tests[@]} tests" \

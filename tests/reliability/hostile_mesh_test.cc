@@ -81,6 +81,14 @@ TEST_F(HostileMeshTest, PlyFaceListsAgainstTheFileSize) {
   two_faces.replace(two_faces.find("face 1"), 6, "face 2");
   WriteText(dir_ / "x.ply", two_faces + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\nx\n");
   ExpectMeshRefused("x.ply", {"x.ply: mesh \"", "face 1 has 0 corners; 1 to 1000 are read"});
+  // A header line assimp does not know ("p int ...") and an end_header followed by a vertical tab
+  // hung assimp's reader (found by fuzz_mesh in CI): the header keywords and formats are the spec's.
+  WriteText(dir_ / "keyword.ply", "ply\nformat ascii 1.0\nelement vertex 3\np int vertex_indices\nend_header\n0 0 0\n");
+  ExpectMeshRefused("keyword.ply", {"keyword.ply:4: PLY header: unknown header keyword \"p\""});
+  WriteText(dir_ / "tab.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\v0\n0\n");
+  ExpectMeshRefused("tab.ply", {"tab.ply:5: PLY header: \"end_header\" must stand alone on its line"});
+  WriteText(dir_ / "format.ply", "ply\nformat ascii2 1.0\nelement vertex 1\nproperty float x\nend_header\n0\n");
+  ExpectMeshRefused("format.ply", {"format.ply:2: PLY header: unknown format \"ascii2\""});
   // The same file with a triangle reads.
   WriteText(dir_ / "ok.ply", BinaryPlyFace("uchar", 3, 0) + std::string("\0\0\0\0\1\0\0\0\2\0\0\0", 12));
   const testing::NookResult ok = RunNookIn(dir_, "info ok.ply");
