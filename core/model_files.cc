@@ -568,7 +568,18 @@ bool IsInsideFolder(const fs::path& file, const fs::path& folder) {
 void CheckModelFiles(const fs::path& path, bool allow_outside_files) {
   CheckRegularFile(path, "mesh file", kMaxMeshBytes);
   const std::string extension = Lower(path.extension().string());
-  if (extension == ".ply") CheckPly(path);
+  // assimp picks its reader by the content when the extension's reader declines, so the checks go
+  // by the content too: a PLY under another name is checked as one, and a .glb must be a GLB.
+  char magic[4] = {0, 0, 0, 0};
+  {
+    std::ifstream in(path, std::ios::binary);
+    in.read(magic, sizeof magic);
+  }
+  const bool ply_content = std::memcmp(magic, "ply", 3) == 0 && (magic[3] == '\n' || magic[3] == '\r');
+  if (extension == ".glb" && std::memcmp(magic, "glTF", 4) != 0) {
+    throw InputError(path.string() + ": not a GLB file (it does not start with \"glTF\")");
+  }
+  if (extension == ".ply" || ply_content) CheckPly(path);
   else if (extension == ".obj") CheckObj(path, allow_outside_files);
   else if (extension == ".gltf") CheckGltfJson(path, ReadJsonFile(path, "glTF file", kMaxMaterialBytes), allow_outside_files);
   else if (extension == ".glb") CheckGlb(path, allow_outside_files);
