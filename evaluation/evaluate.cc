@@ -10,6 +10,7 @@
 #include "core/progress.h"
 #include "evaluation/compare.h"
 #include "evaluation/exposure.h"
+#include "evaluation/observation_storage.h"
 #include "evaluation/report_html.h"
 #include "evaluation/writers.h"
 
@@ -363,22 +364,22 @@ ObservationLog ReadShards(const Plan& plan, const Mesh& mesh, const EvaluateOpti
         binary.size() != header + count * sizeof(Observation) + words * sizeof(uint64_t) + triangles * sizeof(uint16_t)) {
       throw InputError(file.string() + ": size does not match a mesh of " + std::to_string(mesh.NumTriangles()) + " triangles");
     }
-    const size_t old = merged.observations.size(), old_words = merged.sample_masks.size();
-    merged.observations.resize(old + count);
-    std::memcpy(merged.observations.data() + old, binary.data() + header, count * sizeof(Observation));
+    // The shard's own observations and bit sets, checked before they join the merged log.
+    std::vector<Observation> observations(count);
+    std::memcpy(observations.data(), binary.data() + header, count * sizeof(Observation));
     const char* masks = binary.data() + header + count * sizeof(Observation);
-    merged.sample_masks.resize(old_words + words);
-    std::memcpy(merged.sample_masks.data() + old_words, masks, words * sizeof(uint64_t));
-    for (size_t i = old; i < merged.observations.size(); ++i) {
-      Observation& o = merged.observations[i];
+    std::vector<uint64_t> shard_masks(words);
+    std::memcpy(shard_masks.data(), masks, words * sizeof(uint64_t));
+    for (size_t i = 0; i < observations.size(); ++i) {
+      const Observation& o = observations[i];
       if (o.masks == kWholeTriangle) continue;
       const int k = o.triangle < triangles ? SamplesPerSide(mesh.TriangleArea(static_cast<int>(o.triangle)), options.spec.samples_per_m2) : 1;
       if (o.triangle >= triangles || o.masks > words || 2 * static_cast<uint64_t>(MaskWords(k)) > words - o.masks) {
-        throw InputError(file.string() + ": observation " + std::to_string(i - old) + " out of range");
+        throw InputError(file.string() + ": observation " + std::to_string(i) + " out of range");
       }
-      if (old_words + o.masks >= kWholeTriangle) throw InputError(file.string() + ": too many sample masks to merge");
-      o.masks += static_cast<uint32_t>(old_words);
     }
+    if (merged.sample_masks.size() + words >= kWholeTriangle) throw InputError(file.string() + ": too many sample masks to merge");
+    AppendObservations(observations, shard_masks, &merged);
     std::vector<uint16_t> oblique(triangles);
     std::memcpy(oblique.data(), masks + words * sizeof(uint64_t), triangles * sizeof(uint16_t));
     for (size_t t = 0; t < triangles; ++t) {

@@ -1,5 +1,7 @@
 #include "evaluation/observation_storage.h"
 
+#include "core/error.h"
+
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -30,6 +32,19 @@ void AdviseHugePagesOnce(const std::vector<Observation>& observations, const voi
   const uintptr_t end = (data + bytes) & ~(kHugePage - 1);
   if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 #endif
+}
+
+void AppendObservations(std::span<const Observation> observations, std::span<const uint64_t> masks,
+                        ObservationLog* log) {
+  const size_t first = log->observations.size();
+  log->observations.insert(log->observations.end(), observations.begin(), observations.end());
+  if (masks.empty()) return;
+  const uint64_t base = log->sample_masks.size();
+  NOOK_CHECK(base + masks.size() < kWholeTriangle) << "sample masks beyond 2^32 words";
+  for (size_t i = first; i < log->observations.size(); ++i) {
+    if (log->observations[i].masks != kWholeTriangle) log->observations[i].masks += static_cast<uint32_t>(base);
+  }
+  log->sample_masks.insert(log->sample_masks.end(), masks.begin(), masks.end());
 }
 
 }  // namespace nook::evaluation

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <span>
 #include <vector>
 
 #include "evaluation/visibility.h"
@@ -24,5 +26,10 @@ void ReserveForViews(std::vector<Observation>& observations, size_t size_before,
 // Only a hint (transparent huge pages in "madvise" mode), it changes no result; from 8 MiB on,
 // and ignored where there is no madvise.
 void AdviseHugePagesOnce(const std::vector<Observation>& observations, const void** advised);
+
+// Appends `observations` whose Observation::masks index into `masks` (one block's or one shard's
+// own bit sets) to the log, rebasing those indices onto log->sample_masks.
+void AppendObservations(std::span<const Observation> observations, std::span<const uint64_t> masks,
+                        ObservationLog* log);
 
 }  // namespace nook::evaluation

@@ -766,16 +766,7 @@ void VisibilityEvaluator::EvaluateViews(std::span<const CameraPose> poses, uint3
     ReserveForViews(observations, log_size_before, added, views_merged + count, num_views, views_merged == 0);
     AdviseHugePagesOnce(observations, &impl.advised_log);
     for_each_result(group, [&](const BlockResult& result) {
-      const size_t first_observation = observations.size();
-      observations.insert(observations.end(), result.observations.begin(), result.observations.end());
-      if (!result.sample_masks.empty()) {
-        const uint64_t base = log->sample_masks.size();
-        NOOK_CHECK(base + result.sample_masks.size() < kWholeTriangle) << "sample masks beyond 2^32 words";
-        for (size_t i = first_observation; i < observations.size(); ++i) {
-          if (observations[i].masks != kWholeTriangle) observations[i].masks += static_cast<uint32_t>(base);
-        }
-        log->sample_masks.insert(log->sample_masks.end(), result.sample_masks.begin(), result.sample_masks.end());
-      }
+      AppendObservations(result.observations, result.sample_masks, log);
       log->rays += result.rays;
       log->samples_tested += result.samples_tested;
     });
