@@ -28,8 +28,9 @@ set(NOOK_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
 set(NOOK_ASSETS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/assets")
 
 add_subdirectory(core)
-add_subdirectory(evaluation)  # before planner: gap filling measures plans with it
+add_subdirectory(evaluation)
 add_subdirectory(planner)
+add_subdirectory(refinement)  # above planner and evaluation: gap filling measures plans with the evaluation
 add_subdirectory(preflight)  # the independent preflight of plans (nook check)
 add_subdirectory(renderer)
 add_subdirectory(ortho)

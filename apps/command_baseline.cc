@@ -19,7 +19,7 @@
 #include "planner/baselines.h"
 #include "planner/exports.h"
 #include "planner/flight_path.h"
-#include "planner/planner.h"
+#include "refinement/refine.h"
 
 namespace nook::cli {
 namespace {
@@ -59,7 +59,7 @@ Command MakeBaselineCommand() {
             }
             std::printf("| plan           | photos | length m  | climb m | alt. chg. | time min | energy Wh | sorties |\n"
                         "|----------------|--------|-----------|---------|-----------|----------|-----------|---------|\n");
-            Plan nook_plan = planner::PlanMission(mission, mesh, caster);
+            Plan nook_plan = refinement::PlanAndRefine(mission, mesh, caster);
             FinishPlan(mission, mesh, caster, &nook_plan, out / "nook");
             PrintRow("nook", nook_plan);
             for (const char* name : {"orbit", "structure-scan", "oblique-grid"}) {

@@ -27,7 +27,7 @@ Command MakeCheckCommand() {
             const auto start = std::chrono::steady_clock::now();
             const Plan plan = ReadPlan(plan_path);
             std::string mission_problem;
-            const Mission mission = preflight::MissionFromPlan(plan, &mission_problem);
+            const Mission mission = MissionOfPlan(plan, &mission_problem);
             const Mesh mesh = LoadMesh(plan.proxy.path, plan.proxy.LoadOptions());
             const RayCaster caster(mesh);
             preflight::PreflightReport report = preflight::CheckPlan(plan, mission, mesh, caster);
@@ -36,7 +36,7 @@ Command MakeCheckCommand() {
               preflight::Violation v;
               v.rule = preflight::kRulePlan;
               v.where = "plan";
-              v.message = "plan: " + mission_problem;
+              v.message = "plan: " + mission_problem + ": default flight limits used";
               report.violations.insert(report.violations.begin(), v);
             }
             const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

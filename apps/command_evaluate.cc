@@ -76,8 +76,11 @@ Command MakeEvaluateCommand() {
             if (!shard.empty() && !merge_dirs.empty()) throw InputError("--shard and --merge exclude each other");
 
             const Plan plan = ReadPlan(plan_path);
-            const evaluation::PlanMission mission = evaluation::MissionFromPlan(plan);
-            for (const std::string& w : mission.warnings) NOOK_LOG(kWarning) << w;
+            std::string mission_problem;
+            const Mission mission = MissionOfPlan(plan, &mission_problem);
+            if (!mission_problem.empty() && plan.mission.is_object() && !plan.mission.empty()) {
+              NOOK_LOG(kWarning) << mission_problem << " (objects and evaluation thresholds fall back to defaults)";
+            }
             options.spec = mission.evaluation;
             if (max_incidence) options.spec.max_incidence_deg = *max_incidence;
             if (min_views) options.spec.min_views = *min_views;

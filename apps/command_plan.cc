@@ -17,7 +17,7 @@
 #include "core/progress.h"
 #include "core/ray_caster.h"
 #include "planner/flight_path.h"
-#include "planner/planner.h"
+#include "refinement/refine.h"
 #if NOOK_HAVE_ORTHO
 #include "ortho/ortho.h"
 #endif
@@ -33,7 +33,7 @@ Command MakePlanCommand() {
             std::string out_dir;
             app.add_option("mission", mission_path, "mission JSON file")->required();
             app.add_option("--out", out_dir, "output folder (plan.json is written there)")->required();
-            planner::PlannerOptions options;
+            refinement::PlanningOptions options;
             bool no_gap_filling = false;
             app.add_flag("--no-gap-filling", no_gap_filling,
                          "only the strips of the objects: no shots for what they leave uncovered");
@@ -55,7 +55,7 @@ Command MakePlanCommand() {
             Plan plan;
             {
               ProgressReporter progress("objects planned", static_cast<int64_t>(mission.objects.size()));
-              plan = planner::PlanMission(mission, mesh, caster, options, &progress);
+              plan = refinement::PlanAndRefine(mission, mesh, caster, options, &progress);
             }
             const PlanOutcome outcome = FinishPlan(mission, mesh, caster, &plan, out_dir);
             const planner::PathSummary& path = outcome.path;

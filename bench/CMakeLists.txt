@@ -1,7 +1,7 @@
 # One executable per bench/<name>_bench.cc, named bench_<name>. Benchmarks that compare nook against
 # a bare third-party baseline in the same run link that library directly (Embree, TBB).
 # A benchmark that needs more (another nook module) adds a line below the loop, e.g.
-#   target_link_libraries(bench_planner PRIVATE nook::planner)
+#   target_link_libraries(bench_planner PRIVATE nook::refinement)
 file(GLOB NOOK_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
 foreach(bench_source ${NOOK_BENCH_SOURCES})
   get_filename_component(name ${bench_source} NAME_WE)
@@ -29,5 +29,5 @@ if(TARGET bench_tour)
   target_compile_definitions(bench_tour PRIVATE NOOK_BENCH_TSPLIB_DIR="${NOOK_SHARED_DATA_DIR}/tsplib")
 endif()
 if(TARGET bench_evaluation)
-  target_link_libraries(bench_evaluation PRIVATE nook::evaluation nook::planner)
+  target_link_libraries(bench_evaluation PRIVATE nook::evaluation nook::refinement)
 endif()

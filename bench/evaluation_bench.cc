@@ -45,7 +45,7 @@
 #include "core/ray_caster.h"
 #include "evaluation/evaluate.h"
 #include "evaluation/exposure.h"
-#include "planner/planner.h"
+#include "refinement/refine.h"
 
 namespace {
 
@@ -297,7 +297,7 @@ int main(int argc, char** argv) {
     const nook::Mission mission = nook::LoadMission(assets / "tower" / "mission.json");
     const nook::Mesh tower = nook::LoadMesh(mission.proxy.path, {mission.proxy.up, mission.proxy.unit_scale});
     // nook's own plan for it (strips and gap filling), as `nook plan` makes it.
-    const nook::Plan tower_plan = nook::planner::PlanMission(mission, tower, nook::RayCaster(tower));
+    const nook::Plan tower_plan = nook::refinement::PlanAndRefine(mission, tower, nook::RayCaster(tower));
     nook::evaluation::EvaluateOptions tower_options;
     tower_options.spec = mission.evaluation;
     if (profile_tower) {  // only the tower mission's per-view loop, for perf

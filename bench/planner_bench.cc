@@ -12,7 +12,7 @@
 #include "core/mesh_io.h"
 #include "core/mission.h"
 #include "core/ray_caster.h"
-#include "planner/planner.h"
+#include "refinement/refine.h"
 
 namespace fs = std::filesystem;
 
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
     const auto t1 = Clock::now();
     const nook::RayCaster caster(mesh);
     const auto t2 = Clock::now();
-    const nook::Plan plan = nook::planner::PlanMission(mission, mesh, caster);
+    const nook::Plan plan = nook::refinement::PlanAndRefine(mission, mesh, caster);
     const auto t3 = Clock::now();
     const nlohmann::json& object = plan.objects[0];
     std::printf("mesh: %s (%d triangles)\n", mesh_path.filename().c_str(), mesh.NumTriangles());

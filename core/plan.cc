@@ -221,4 +221,25 @@ Plan ReadPlan(const fs::path& path) {
   return plan;
 }
 
+Mission MissionOfPlan(const Plan& plan, std::string* problem) {
+  if (problem) problem->clear();
+  if (plan.mission.is_object() && !plan.mission.empty()) {
+    json document = plan.mission;
+    if (document.contains("proxy") && document["proxy"].is_object()) document["proxy"]["path"] = plan.proxy.path.string();
+    try {
+      return ParseMission(document, plan.mission_file.empty() ? fs::path("plan.mission") : plan.mission_file);
+    } catch (const Error& error) {
+      if (problem) *problem = std::string("the plan's mission does not parse: ") + error.what();
+    }
+  } else if (problem) {
+    *problem = "the plan holds no mission";
+  }
+  Mission mission;
+  mission.file = plan.mission_file;
+  mission.proxy = plan.proxy;
+  mission.camera = plan.camera;
+  mission.requirements = plan.requirements;
+  return mission;
+}
+
 }  // namespace nook

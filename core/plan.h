@@ -60,13 +60,17 @@ struct Plan {
   ProxySpec proxy;
   Camera camera;
   Requirements requirements;
-  double stand_off_m = 0.0;
+  double stand_off_m = 0.0;            // 0 when unknown (a hand-made plan): see StandOffM()
   std::string generator = "nook";    // "nook" or a baseline name ("orbit", ...)
   nlohmann::json objects = nlohmann::json::array();  // per object: what it resolved to
   std::vector<Strip> strips;
   std::vector<Waypoint> path;
   std::vector<PlanWarning> warnings;
   nlohmann::json stats = nlohmann::json::object();   // flight statistics (path stage)
+
+  // The stand-off the plan is flown at: its own, or d = f_px x GSD when it states none. The one
+  // fallback every stage uses.
+  double StandOffM() const { return stand_off_m > 0 ? stand_off_m : camera.DistanceForGsd(requirements.gsd_m); }
 
   int NumViewpoints() const;
   // All viewpoints in strip order.
@@ -81,6 +85,12 @@ Plan PlanFromJson(const nlohmann::json& json, const std::string& source);
 // plan.json on disk; WritePlan writes atomically. ReadPlan throws nook::InputError naming the file
 // and the field.
 void WritePlan(const Plan& plan, const std::filesystem::path& path);
+
+// The mission a plan was made for, as stored in plan.mission (its proxy path replaced by
+// plan.proxy's, resolved when the plan was written, so a moved mission file does not matter).
+// When the plan holds no mission or it does not parse (`problem` says which, else it is
+// cleared), a mission of the plan's own camera, requirements and proxy, default limits, no objects.
+Mission MissionOfPlan(const Plan& plan, std::string* problem = nullptr);
 Plan ReadPlan(const std::filesystem::path& path);
 
 }  // namespace nook

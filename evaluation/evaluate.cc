@@ -30,23 +30,6 @@ void EvaluateOptions::Validate() const {
   }
 }
 
-PlanMission MissionFromPlan(const Plan& plan) {
-  PlanMission result;
-  if (!plan.mission.is_object() || plan.mission.empty()) return result;
-  nlohmann::json document = plan.mission;
-  // The mission's proxy path may be relative to a mission file that moved; plan.proxy is resolved.
-  if (document.contains("proxy") && document["proxy"].is_object()) document["proxy"]["path"] = plan.proxy.path.string();
-  try {
-    const Mission mission = ParseMission(document, plan.mission_file.empty() ? fs::path("plan.mission") : plan.mission_file);
-    result.objects = mission.objects;
-    result.evaluation = mission.evaluation;
-  } catch (const Error& error) {
-    result.warnings.push_back(std::string("the plan's mission does not parse (objects and evaluation thresholds "
-                                          "fall back to defaults): ") + error.what());
-  }
-  return result;
-}
-
 std::vector<Eigen::Vector3d> ViewCenters(const Plan& plan) {
   std::vector<Eigen::Vector3d> centers;
   for (const Viewpoint* v : plan.Viewpoints()) centers.push_back(v->position_m);
@@ -66,18 +49,11 @@ EvaluateOptions ResolveOptions(const Plan& plan, EvaluateOptions options) {
   options.spec.samples_per_m2 = ElementDensityPerM2(plan, options.spec.samples_per_m2);
   options.visibility.gsd_limit_m = (1.0 + options.spec.gsd_tolerance) * plan.requirements.gsd_m;
   options.target_rules.region_margin_m = options.spec.region_margin_m;
-  const double stand_off = plan.stand_off_m > 0 ? plan.stand_off_m : plan.camera.DistanceForGsd(plan.requirements.gsd_m);
+  const double stand_off = plan.StandOffM();
   if (std::isinf(options.visibility.max_range_m)) options.visibility.max_range_m = options.max_range_factor * stand_off;
   // The mission's evaluation.target, unless the caller (the command line) gave a selection itself.
   const EvaluationTargetSpec& target = options.spec.target;
-  if (options.selection.Empty() && !target.Empty()) {
-    options.selection.groups = target.groups;
-    options.selection.materials = target.materials;
-    options.selection.region_m = target.region_m;
-    options.selection.normal = target.normal;
-    options.selection.normal_max_angle_deg = target.normal_max_angle_deg;
-    options.selection.all = target.all;
-  }
+  if (options.selection.Empty() && !target.Empty()) options.selection = target;
   return options;
 }
 
@@ -104,7 +80,7 @@ Evaluation EvaluateObservations(const Plan& plan, const Mesh& mesh, const Surfac
                                 const EvaluateOptions& options) {
   Evaluation evaluation;
   evaluation.options = options;
-  const double stand_off = plan.stand_off_m > 0 ? plan.stand_off_m : plan.camera.DistanceForGsd(plan.requirements.gsd_m);
+  const double stand_off = plan.StandOffM();
   CoverageCriteria& criteria = evaluation.criteria;
   criteria.target_gsd_m = plan.requirements.gsd_m;
   criteria.gsd_tolerance = options.spec.gsd_tolerance;

@@ -25,11 +25,11 @@
 namespace nook::evaluation {
 
 struct EvaluateOptions {
-  EvaluationSpec spec;             // thresholds; MissionFromPlan fills them from the mission
+  EvaluationSpec spec;             // thresholds: the mission's (MissionOfPlan)
   VisibilityOptions visibility;    // max_incidence_deg is taken from spec
   double max_range_factor = 10.0;  // max_range_m = factor x stand-off (when visibility's is infinite)
   double dmax_factor = 2.0;        // Smith dmax = factor x stand-off
-  TargetSelection selection;       // replaces the per-object target rule when not empty
+  EvaluationTargetSpec selection;  // replaces the per-object target rule when not empty (else the mission's)
   TargetRuleOptions target_rules;  // region_margin_m is taken from spec
   int shard_index = 0;             // evaluate views [K V / N, (K + 1) V / N)
   int shard_count = 1;
@@ -37,16 +37,6 @@ struct EvaluateOptions {
   // Throws nook::InputError naming the option when a value is out of range.
   void Validate() const;
 };
-
-// The mission's objects and evaluation thresholds as stored in plan.mission (the proxy path is
-// taken from plan.proxy, so a moved mission file does not matter). Empty objects and default
-// thresholds when the plan has no mission; a mission that does not parse adds a warning.
-struct PlanMission {
-  std::vector<PhotographicObjectSpec> objects;
-  EvaluationSpec evaluation;
-  std::vector<std::string> warnings;
-};
-PlanMission MissionFromPlan(const Plan& plan);
 
 // Camera centres of every viewpoint in Plan::Viewpoints() order.
 std::vector<Eigen::Vector3d> ViewCenters(const Plan& plan);
@@ -85,7 +75,7 @@ Evaluation EvaluateObservations(const Plan& plan, const Mesh& mesh, const Surfac
                                 const ObservationLog& log, const std::vector<PhotographicObjectSpec>& objects,
                                 const EvaluateOptions& options);
 
-// The whole evaluation in memory (shard_count must be 1). `objects`: MissionFromPlan(plan).objects.
+// The whole evaluation in memory (shard_count must be 1). `objects`: MissionOfPlan(plan).objects.
 Evaluation EvaluatePlan(const Plan& plan, const Mesh& mesh, const std::vector<PhotographicObjectSpec>& objects,
                         const EvaluateOptions& options);
 

@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "core/orientation.h"
-#include "evaluation/terrain.h"
+#include "core/terrain.h"
 
 namespace nook::evaluation {
 

@@ -6,7 +6,7 @@
 #include "core/error.h"
 #include "core/mesh_io.h"
 #include "core/pose.h"
-#include "evaluation/terrain.h"
+#include "core/terrain.h"
 
 namespace nook::evaluation {
 namespace {
@@ -85,25 +85,25 @@ double DistanceToPolygonBoundary(const Eigen::Vector2d& p, const std::vector<Eig
   return best;
 }
 
-nlohmann::ordered_json TargetSelection::ToJson() const {
+nlohmann::ordered_json TargetSelectionJson(const EvaluationTargetSpec& selection) {
   nlohmann::ordered_json j;
-  if (all) j["all"] = true;
-  if (!groups.empty()) j["groups"] = groups;
-  if (!materials.empty()) j["materials"] = materials;
-  if (!region_m.empty()) {
+  if (selection.all) j["all"] = true;
+  if (!selection.groups.empty()) j["groups"] = selection.groups;
+  if (!selection.materials.empty()) j["materials"] = selection.materials;
+  if (!selection.region_m.empty()) {
     nlohmann::ordered_json region = nlohmann::ordered_json::array();
-    for (const Eigen::Vector2d& p : region_m) region.push_back({p.x(), p.y()});
+    for (const Eigen::Vector2d& p : selection.region_m) region.push_back({p.x(), p.y()});
     j["region_m"] = region;
   }
-  if (normal) {
-    j["normal"] = {normal->x(), normal->y(), normal->z()};
-    j["normal_max_angle_deg"] = normal_max_angle_deg;
+  if (selection.normal) {
+    j["normal"] = {selection.normal->x(), selection.normal->y(), selection.normal->z()};
+    j["normal_max_angle_deg"] = selection.normal_max_angle_deg;
   }
   return j;
 }
 
 TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<PhotographicObjectSpec>& objects,
-                                  const Plan& plan, const TargetSelection& selection,
+                                  const Plan& plan, const EvaluationTargetSpec& selection,
                                   const TargetRuleOptions& options, const SurfaceModel* model) {
   TargetSurface target;
   const int n = mesh.NumTriangles();
@@ -179,7 +179,7 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
       std::vector<Aim> aims;
       const double fraction = options.aim_radius_fraction;
       for (const Strip& strip : plan.strips) {
-        // Fill shots (planner/gap_filling.h) serve the target; they must not widen it.
+        // Fill shots (refinement/gap_filling.h) serve the target; they must not widen it.
         if (strip.object != spec.index || strip.kind == "fill") continue;
         for (const Viewpoint& v : strip.viewpoints) {
           const double distance = v.distance_m > 0 ? v.distance_m : (v.target_m - v.position_m).norm();
@@ -290,7 +290,7 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
     elements.assign(elements.size(), 0);
     take_whole(selected);
     target.rule = "selection";
-    target.rule_json = {{"mode", "selection"}, {"selection", selection.ToJson()}};
+    target.rule_json = {{"mode", "selection"}, {"selection", TargetSelectionJson(selection)}};
   } else if (!objects.empty()) {
     for (const ObjectTarget& object : target.objects) {
       for (int t : object.triangles) target.mask[t] = 1;

@@ -25,18 +25,10 @@ struct TargetRuleOptions {
   double aim_radius_fraction = 0.25;  // line/point: radius = this x the smaller footprint side
 };
 
-// A selection that replaces the per-object rule for the mission-level target. Every filter that is
-// set must hold (an empty list or absent value does not filter).
-struct TargetSelection {
-  std::vector<std::string> groups;     // Mesh::groups names
-  std::vector<std::string> materials;  // Material::name values
-  std::vector<Eigen::Vector2d> region_m;  // XY polygon the centroid must lie in
-  std::optional<Eigen::Vector3d> normal;  // unit; with max angle normal_max_angle_deg
-  double normal_max_angle_deg = 60.0;
-  bool all = false;                    // every non-degenerate triangle (no other filter needed)
-  bool Empty() const { return groups.empty() && materials.empty() && region_m.empty() && !normal && !all; }
-  nlohmann::ordered_json ToJson() const;
-};
+// A selection replaces the per-object rule for the mission-level target: the mission's
+// `evaluation.target` (core/mission.h EvaluationTargetSpec), or `nook evaluate --target-*`. Every
+// filter that is set must hold. As coverage.json writes it (`target.selection`):
+nlohmann::ordered_json TargetSelectionJson(const EvaluationTargetSpec& selection);
 
 struct ObjectTarget {
   int object = -1;
@@ -65,7 +57,7 @@ struct TargetSurface {
 // objects leave the terrain out too. With `model`, points and lines select surface elements (the
 // footprint around what they aim at), else triangles by centroid.
 TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<PhotographicObjectSpec>& objects,
-                                  const Plan& plan, const TargetSelection& selection,
+                                  const Plan& plan, const EvaluationTargetSpec& selection,
                                   const TargetRuleOptions& options, const SurfaceModel* model = nullptr);
 
 // Point-in-polygon (even-odd) and distance to a polygon's boundary, XY.

@@ -11,7 +11,7 @@
 #include "core/mesh_io.h"
 #include "core/pose.h"
 #include "core/union_find.h"
-#include "evaluation/terrain.h"
+#include "core/terrain.h"
 
 namespace nook::planner {
 namespace {
@@ -331,7 +331,7 @@ ResolvedObject ResolveAuto(const Mission& mission, const PhotographicObjectSpec&
   UnionFind components(mesh.NumVertices());
   // Terrain is context, not a building: the same rule as the evaluation's target (a sloping
   // ground would otherwise be "a building" flown over with a nadir grid).
-  const evaluation::Terrain terrain = evaluation::DetectTerrain(mesh);
+  const Terrain terrain = DetectTerrain(mesh);
   for (int t = 0; t < mesh.NumTriangles(); ++t) {
     if (mesh.TriangleArea(t) <= 0 || terrain.mask[t] || !InRegion(mesh, t, object.region_m)) continue;
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;

@@ -228,10 +228,6 @@ Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& cast
       pending.push_back(std::move(entry));
     }
     for (const std::string& warning : resolved[o].warnings) plan.warnings.push_back({static_cast<int>(o), warning});
-    if ((object.convergent.corners || object.convergent.eaves) && !options.gap_filling.enabled) {
-      plan.warnings.push_back({static_cast<int>(o), "convergent.corners / convergent.eaves come from gap filling, "
-                                                    "which is switched off: no corner or eave shots were added"});
-    }
   }
 
   // Safety: clearance to the nearest surface, line of sight to the target, gimbal range.
@@ -377,60 +373,19 @@ Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& cast
     if (!strip.viewpoints.empty()) plan.strips.push_back(std::move(strip));
   }
 
-  // Gap filling: shots for what the strips leave uncovered (corners, eaves, hips), measured with
-  // the evaluation's rule.
-  if (options.gap_filling.enabled) {
-    const GapFillingReport filled = FillCoverageGaps(mission, mesh, caster, options.gap_filling, &plan);
-    // What it shows it cannot reach, by reason, and the largest such patches.
-    json by_reason = json::object();
-    json patches = json::array();
-    for (const UnreachablePatch& patch : filled.unreachable) {
-      const std::string reason = UnreachableReasonName(patch.reason);
-      by_reason[reason] = Round6(by_reason.value(reason, 0.0) + patch.area_m2);
-      if (patches.size() < 20) {
-        patches.push_back({{"aim_m", {Round6(patch.aim_m.x()), Round6(patch.aim_m.y()), Round6(patch.aim_m.z())}},
-                           {"normal", {Round6(patch.normal.x()), Round6(patch.normal.y()), Round6(patch.normal.z())}},
-                           {"area_m2", Round6(patch.area_m2)},
-                           {"object", patch.object},
-                           {"reason", reason}});
-      }
-    }
-    plan.stats["gap_filling"] = {{"coverage_before", Round6(filled.coverage_before)},
-                                 {"coverage_after", Round6(filled.coverage_after)},
-                                 {"target_area_m2", Round6(filled.target_area_m2)},
-                                 {"viewpoints_added", filled.viewpoints_added},
-                                 {"rounds", filled.rounds},
-                                 {"candidates", filled.candidates_tried},
-                                 {"budget_exhausted", filled.budget_exhausted},
-                                 {"unreachable_area_m2_by_reason", by_reason},
-                                 {"unreachable_patches", patches}};
-    if (filled.viewpoints_added > 0) {
-      NOOK_LOG(kInfo) << "gap filling: " << filled.viewpoints_added << " viewpoints added, target coverage "
-                      << Round6(100 * filled.coverage_before) << " % -> " << Round6(100 * filled.coverage_after)
-                      << " %";
-    }
-  }
-
-  // objects[]: counts and what each object resolved to.
+  // objects[]: what each object resolved to, and its shots.
   plan.objects = json::array();
   for (size_t o = 0; o < mission.objects.size(); ++o) {
     const PhotographicObjectSpec& object = mission.objects[o];
-    int strips = 0, viewpoints = 0;
-    for (const Strip& strip : plan.strips) {
-      if (strip.object != static_cast<int>(o)) continue;
-      ++strips;
-      viewpoints += static_cast<int>(strip.viewpoints.size());
-    }
     json entry = resolved[o].resolved;
     entry["index"] = object.index;
     entry["type"] = ObjectTypeName(object.type);
     entry["name"] = object.name;
     entry["json_path"] = object.json_path;
-    entry["strips"] = strips;
-    entry["viewpoints"] = viewpoints;
     entry["structure_lines_without_surface"] = missed[o];
     plan.objects.push_back(std::move(entry));
   }
+  CountObjectShots(&plan);
   plan.stats["objects"] = mission.objects.size();
 
   const size_t kMaxLogged = 10;
@@ -443,6 +398,19 @@ Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& cast
     NOOK_LOG(kWarning) << "... and " << plan.warnings.size() - kMaxLogged << " more warnings (plan.json lists them)";
   }
   return plan;
+}
+
+void CountObjectShots(Plan* plan) {
+  for (size_t o = 0; o < plan->objects.size(); ++o) {
+    int strips = 0, viewpoints = 0;
+    for (const Strip& strip : plan->strips) {
+      if (strip.object != static_cast<int>(o)) continue;
+      ++strips;
+      viewpoints += static_cast<int>(strip.viewpoints.size());
+    }
+    plan->objects[o]["strips"] = strips;
+    plan->objects[o]["viewpoints"] = viewpoints;
+  }
 }
 
 }  // namespace nook::planner

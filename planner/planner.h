@@ -12,6 +12,9 @@
 // along its strip (up to one shot spacing), else comes nearer its target (down to 1.05 x the
 // clearance); what is still unsafe, has no line of sight to its target or needs a pitch outside the
 // gimbal's range is dropped with a warning per strip.
+//
+// What the strips leave uncovered is filled above this layer (refinement/refine.h), which
+// measures the plan with the evaluation.
 #pragma once
 
 #include <string>
@@ -21,7 +24,6 @@
 #include "core/plan.h"
 #include "core/progress.h"
 #include "core/ray_caster.h"
-#include "planner/gap_filling.h"
 
 namespace nook::planner {
 
@@ -58,9 +60,6 @@ struct PlannerOptions {
   // Viewpoints must see their target (an occlusion ray from target to camera), not just keep the
   // clearance: a camera inside a neighbouring building is otherwise undetected.
   bool require_line_of_sight = true;
-  // After the strips: single viewpoints where the evaluation finds the target still uncovered
-  // (corners, eaves, hips, recesses; planner/gap_filling.h).
-  GapFillingOptions gap_filling;
 
   // Throws nook::InputError naming the option and the violated constraint.
   void Check() const;
@@ -73,5 +72,8 @@ struct PlannerOptions {
 // viewpoints) are Plan::warnings, also logged. Deterministic: the same inputs give the same plan.
 Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& caster,
                  const PlannerOptions& options = {}, ProgressReporter* progress = nullptr);
+
+// Sets plan.objects[i]'s "strips" and "viewpoints" from plan.strips (after shots were added).
+void CountObjectShots(Plan* plan);
 
 }  // namespace nook::planner

@@ -568,29 +568,5 @@ PreflightReport CheckPlan(const Plan& plan, const Mission& mission, const Mesh& 
   return report;
 }
 
-Mission MissionFromPlan(const Plan& plan, std::string* problem) {
-  if (problem) problem->clear();
-  if (plan.mission.is_object() && !plan.mission.empty()) {
-    nlohmann::json document = plan.mission;
-    // The mission's proxy path may be relative to a mission file that moved; plan.proxy is resolved.
-    if (document.contains("proxy") && document["proxy"].is_object())
-      document["proxy"]["path"] = plan.proxy.path.string();
-    try {
-      return ParseMission(document,
-                          plan.mission_file.empty() ? std::filesystem::path("plan.mission") : plan.mission_file);
-    } catch (const Error& error) {
-      if (problem)
-        *problem = std::string("the plan's mission does not parse, default flight limits used: ") + error.what();
-    }
-  } else if (problem) {
-    *problem = "the plan holds no mission: default flight limits used";
-  }
-  Mission mission;
-  mission.file = plan.mission_file;
-  mission.proxy = plan.proxy;
-  mission.camera = plan.camera;
-  mission.requirements = plan.requirements;
-  return mission;
-}
 
 }  // namespace nook::preflight

@@ -123,10 +123,4 @@ struct PreflightReport {
 PreflightReport CheckPlan(const Plan& plan, const Mission& mission, const Mesh& mesh, const RayCaster& caster,
                           const PreflightOptions& options = {});
 
-// The mission embedded in a plan (Plan::mission), parsed and validated, with the proxy path taken
-// from plan.proxy (the mission file may have moved). A plan without a mission, or whose mission does
-// not parse, gives one built from plan.proxy, plan.camera and plan.requirements with the default
-// flight limits, and `*problem` says why (else it is cleared).
-Mission MissionFromPlan(const Plan& plan, std::string* problem);
-
 }  // namespace nook::preflight

@@ -4,7 +4,7 @@ add_library(nook_test_support STATIC ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cc
 target_include_directories(nook_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(nook_test_support PUBLIC nook::core GTest::gtest)
 
-set(NOOK_TEST_MODULES core planner preflight renderer evaluation ortho apps reliability)
+set(NOOK_TEST_MODULES core planner refinement preflight renderer evaluation ortho apps reliability)
 foreach(module ${NOOK_TEST_MODULES})
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
   foreach(test_source ${tests})

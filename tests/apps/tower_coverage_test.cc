@@ -1,5 +1,5 @@
 // The bundled tower mission (assets/tower) end to end, as issue #6 asks: nook's plan (strips plus
-// gap filling, planner/gap_filling.h) reaches >= 98 % coverage at the target GSD as the evaluation
+// gap filling, refinement/gap_filling.h) reaches >= 98 % coverage at the target GSD as the evaluation
 // measures it; without gap filling and with the orbit baseline of a similar number of photos it
 // reaches less. Every gap-filling shot keeps the clearance, sees its target and stays within the
 // gimbal's range; the plan is the same on a second run.
@@ -10,7 +10,7 @@
 #include "evaluation/evaluate.h"
 #include "planner/baselines.h"
 #include "planner/flight_path.h"
-#include "planner/planner.h"
+#include "refinement/refine.h"
 #include "tests/planner/planner_test_util.h"
 #include "tests/test_support.h"
 
@@ -31,9 +31,9 @@ class TowerMission : public ::testing::Test {
   }
 
   static Plan PlanTower(bool gap_filling) {
-    planner::PlannerOptions options;
+    refinement::PlanningOptions options;
     options.gap_filling.enabled = gap_filling;
-    Plan plan = planner::PlanMission(*mission_, *mesh_, *caster_, options);
+    Plan plan = refinement::PlanAndRefine(*mission_, *mesh_, *caster_, options);
     planner::BuildFlightPath(*mission_, *caster_, &plan);
     return plan;
   }
@@ -41,7 +41,7 @@ class TowerMission : public ::testing::Test {
   static double Coverage(const Plan& plan) {
     evaluation::EvaluateOptions options;
     options.show_progress = false;
-    const evaluation::PlanMission mission = evaluation::MissionFromPlan(plan);
+    const Mission mission = MissionOfPlan(plan);
     options.spec = mission.evaluation;
     return evaluation::EvaluatePlan(plan, *mesh_, mission.objects, options).mission.target.Fraction();
   }
@@ -109,7 +109,7 @@ TEST_F(TowerMission, AutoExtractionCoversTheFacades) {
   document["proxy"]["path"] = mission_->proxy.path.string();
   document["objects"] = nlohmann::json::array({{{"type", "auto"}}});
   const Mission mission = ParseMission(document, mission_->file);
-  const Plan plan = planner::PlanMission(mission, *mesh_, *caster_);
+  const Plan plan = refinement::PlanAndRefine(mission, *mesh_, *caster_);
   ASSERT_GT(plan.objects[0].value("line_objects", 0), 0);
   std::vector<int> facades;
   for (int t = 0; t < mesh_->NumTriangles(); ++t) {

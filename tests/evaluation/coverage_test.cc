@@ -183,7 +183,7 @@ TEST(TargetSurface, BodyAndPlaneRules) {
   body.top = false;
   target = SelectTargetSurface(mesh, {body}, plan, {}, {});
   EXPECT_EQ(target.objects[0].triangles.size(), 8u);
-  TargetSelection selection;
+  EvaluationTargetSpec selection;
   selection.groups = {"ground"};
   target = SelectTargetSurface(mesh, {body}, plan, selection, {});
   EXPECT_EQ(target.rule, "selection");

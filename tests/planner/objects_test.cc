@@ -27,7 +27,7 @@ class ObjectsTest : public ::testing::Test {
   }
   Plan PlanObjects(const json& objects, const std::string& name) {
     mission_ = testing::WriteMission(testing::MakeTempDir(name), mesh_, objects, kGsd);
-    return planner::PlanMission(mission_, mesh_, *caster_, testing::StripsOnly());
+    return planner::PlanMission(mission_, mesh_, *caster_);
   }
   // The message of the InputError planning throws (empty when none).
   std::string PlanError(const json& objects, const std::string& name) {
@@ -142,7 +142,7 @@ TEST_F(ObjectsTest, StandOffBelowTheClearanceIsWarned) {
   mission_ = testing::WriteMission(testing::MakeTempDir("clearance"), mesh_,
                                    json::array({{{"type", "plane"}, {"polygon_m", {{0, 0, 0}, {40, 0, 0}, {40, 0, 20}}}}}),
                                    0.0005, {{"requirements", {{"min_clearance_m", 3.0}}}});
-  const Plan plan = planner::PlanMission(mission_, mesh_, *caster_, testing::StripsOnly());
+  const Plan plan = planner::PlanMission(mission_, mesh_, *caster_);
   ASSERT_FALSE(plan.warnings.empty());
   EXPECT_NE(plan.warnings[0].message.find("not reachable safely"), std::string::npos) << plan.warnings[0].message;
   EXPECT_GE(plan.stand_off_m, 3.0);
@@ -229,7 +229,7 @@ TEST_F(ObjectsTest, PlaneFromAMeshGroup) {
   const RayCaster caster(mesh);
   const Mission mission =
       testing::WriteMission(testing::MakeTempDir("group"), mesh, json::array({{{"type", "plane"}, {"group", "front"}}}), kGsd);
-  const Plan plan = planner::PlanMission(mission, mesh, caster, testing::StripsOnly());
+  const Plan plan = planner::PlanMission(mission, mesh, caster);
   ASSERT_EQ(plan.strips.size(), 2u);
   for (const Viewpoint* v : plan.Viewpoints()) EXPECT_NEAR(v->position_m.y(), -18.24, 1e-6);
 }

@@ -31,14 +31,6 @@
 
 namespace nook::testing {
 
-// Planner options for tests of the strips themselves (Eq. 1 and 2 counts, positions): no gap
-// filling shots on top.
-inline planner::PlannerOptions StripsOnly() {
-  planner::PlannerOptions options;
-  options.gap_filling.enabled = false;
-  return options;
-}
-
 // Appends quad a-b-c-d (counter-clockwise seen from outside) as two triangles; returns the first
 // triangle's index.
 inline int AddQuad(Mesh* mesh, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,

@@ -49,7 +49,7 @@ class FacadeTest : public ::testing::Test {
     mesh_ = FacadeBox();
     caster_ = std::make_unique<RayCaster>(mesh_);
     mission_ = testing::WriteMission(testing::MakeTempDir("planner_facade"), mesh_, FacadePlane(), kGsd);
-    plan_ = planner::PlanMission(mission_, mesh_, *caster_, testing::StripsOnly());
+    plan_ = planner::PlanMission(mission_, mesh_, *caster_);
   }
   Mesh mesh_;
   std::unique_ptr<RayCaster> caster_;
@@ -145,7 +145,7 @@ TEST_F(FacadeTest, SeenByTwoViewsAtTheTargetGsd) {
 
 TEST_F(FacadeTest, SameMissionGivesByteIdenticalPlanJson) {
   const RayCaster other_caster(mesh_);
-  const Plan again = planner::PlanMission(mission_, mesh_, other_caster, testing::StripsOnly());
+  const Plan again = planner::PlanMission(mission_, mesh_, other_caster);
   EXPECT_EQ(PlanToJson(plan_).dump(1), PlanToJson(again).dump(1));
 }
 
@@ -171,7 +171,7 @@ TEST(Facade, WithoutStereoEndsShotsFollowThePlainFormula) {
   const Mesh mesh = FacadeBox();
   const RayCaster caster(mesh);
   const Mission mission = testing::WriteMission(testing::MakeTempDir("planner_plain"), mesh, FacadePlane(), kGsd);
-  planner::PlannerOptions options = testing::StripsOnly();
+  planner::PlannerOptions options;
   options.stereo_ends = false;
   const Plan plan = planner::PlanMission(mission, mesh, caster, options);
   ASSERT_EQ(plan.strips.size(), 2u);
@@ -187,7 +187,7 @@ TEST(Facade, BodyFaceKeepsTheStandOffFromTheRealWallBehindTheSketch) {
                                      {"z_min_m", 0},
                                      {"z_max_m", 20}}});
   const Mission mission = testing::WriteMission(testing::MakeTempDir("planner_body_out"), mesh, objects, kGsd);
-  const Plan plan = planner::PlanMission(mission, mesh, caster, testing::StripsOnly());
+  const Plan plan = planner::PlanMission(mission, mesh, caster);
   ASSERT_FALSE(plan.strips.empty());
   for (const Viewpoint* v : plan.Viewpoints()) {
     Ray ray;

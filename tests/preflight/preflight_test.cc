@@ -417,16 +417,16 @@ TEST_F(PreflightTest, PlanWithoutSortiesIsOneSortieAndBrokenRangesAreReported) {
   EXPECT_EQ(report.sorties, 1);
 }
 
-TEST_F(PreflightTest, MissionFromPlanFallsBackToThePlansOwnRequirements) {
+TEST_F(PreflightTest, MissionOfPlanFallsBackToThePlansOwnRequirements) {
   Plan plan = MakePlan(CleanPath());
   plan.requirements.min_clearance_m = 4.5;
   plan.proxy.path = dir_ / "scene.obj";
   std::string problem;
-  Mission mission = MissionFromPlan(plan, &problem);
+  Mission mission = MissionOfPlan(plan, &problem);
   EXPECT_FALSE(problem.empty());
   EXPECT_EQ(mission.requirements.min_clearance_m, 4.5);
   plan.mission = mission_json_;
-  mission = MissionFromPlan(plan, &problem);
+  mission = MissionOfPlan(plan, &problem);
   EXPECT_TRUE(problem.empty()) << problem;
   EXPECT_EQ(mission.requirements.min_clearance_m, 3.0);
   EXPECT_EQ(mission.proxy.path, dir_ / "scene.obj");

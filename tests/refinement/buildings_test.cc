@@ -6,13 +6,13 @@
 // worst-direction figure is printed beside it. Only surface open to the outside counts (a wall
 // behind an attached bay or a window pane is seen by no camera); the figure counting it is printed. The Ingolstadt walls are more than half wound
 // inwards in the source; LoadMesh turns them round (core/orientation.h), and gap filling
-// (planner/gap_filling.h) adds the shots that the strips leave out.
+// (refinement/gap_filling.h) adds the shots that the strips leave out.
 #include <gtest/gtest.h>
 
 #include <iostream>
 
 #include "core/mesh_io.h"
-#include "planner/planner.h"
+#include "refinement/refine.h"
 #include "tests/planner/planner_test_util.h"
 
 namespace nook {
@@ -67,7 +67,7 @@ TEST(LShapedBuilding, FootprintBodyKeepsClearanceAndCoversTheFacades) {
       testing::MakeTempDir("planner_l"), mesh,
       json::array({{{"type", "body"}, {"footprint_m", corners}, {"z_min_m", 0}, {"z_max_m", 12}, {"top", true}}}), 0.004,
       {{"requirements", {{"min_clearance_m", 4.0}}}});
-  const Plan plan = planner::PlanMission(mission, mesh, caster);
+  const Plan plan = refinement::PlanAndRefine(mission, mesh, caster);
   const double clearance = testing::MinClearance(plan, caster);
   std::vector<Eigen::Vector3d> uncovered;
   const testing::CoverageResult coverage =
@@ -98,7 +98,7 @@ TEST_P(IngolstadtTest, FootprintAutoKeepsClearanceAndCoversTheFacades) {
   for (const Case& c : {Case{"body, footprint auto", {{"type", "body"}, {"footprint_m", "auto"}, {"top", true}}},
                         Case{"auto", {{"type", "auto"}}}}) {
     const Mission mission = RealMission(testing::MakeTempDir("planner_ingolstadt"), obj, json::array({c.object}), kGsd);
-    const Plan plan = planner::PlanMission(mission, mesh, caster);
+    const Plan plan = refinement::PlanAndRefine(mission, mesh, caster);
     const double clearance = testing::MinClearance(plan, caster);
     const testing::CoverageResult coverage = testing::SeenCoverage(
         mesh, caster, facades, mission.camera, testing::PosesOf(plan), kGsd, 1.25, 2, 4.0, nullptr, false, true);
@@ -126,7 +126,7 @@ TEST(Delft, AutoExtractionCoversTheFacades) {
   constexpr double kGsd = 0.005;
   const Mission mission =
       RealMission(testing::MakeTempDir("planner_delft"), obj, json::array({{{"type", "auto"}}}), kGsd);
-  const Plan plan = planner::PlanMission(mission, mesh, caster);
+  const Plan plan = refinement::PlanAndRefine(mission, mesh, caster);
   const double clearance = testing::MinClearance(plan, caster);
   const double free_m = 2 * mission.requirements.min_clearance_m + 0.5;
   const std::vector<int> facades = PhotographableFacades(mesh, caster, free_m);

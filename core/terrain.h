@@ -14,7 +14,7 @@
 
 #include "core/mesh.h"
 
-namespace nook::evaluation {
+namespace nook {
 
 struct TerrainOptions {
   double max_slope_deg = 60.0;
@@ -31,4 +31,4 @@ struct Terrain {
 
 Terrain DetectTerrain(const Mesh& mesh, const TerrainOptions& options = {});
 
-}  // namespace nook::evaluation
+}  // namespace nook

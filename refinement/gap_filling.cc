@@ -1,4 +1,4 @@
-#include "planner/gap_filling.h"
+#include "refinement/gap_filling.h"
 
 #include <algorithm>
 #include <array>
@@ -16,8 +16,12 @@
 #include "planner/flight_path.h"
 #include "planner/safety.h"
 
-namespace nook::planner {
+namespace nook::refinement {
 namespace {
+
+using planner::AimAt;
+using planner::AltitudeAnchor;
+using planner::SafetyChecker;
 
 constexpr double kPi = 3.14159265358979323846;
 double DegToRad(double deg) { return deg * kPi / 180.0; }
@@ -88,8 +92,6 @@ class GapFiller {
         ground_(mesh, mission.flight.takeoff_sites_m),
         safety_(caster, mission.flight, mission.requirements.min_clearance_m, AltitudeAnchor(mission, ground_, *plan),
                 &ground_) {
-    const evaluation::PlanMission plan_mission = evaluation::MissionFromPlan(*plan);
-    objects_ = plan_mission.objects.empty() ? mission.objects : plan_mission.objects;
     evaluation::EvaluateOptions options_in;
     options_in.spec = mission.evaluation;
     options_in.show_progress = false;
@@ -159,7 +161,7 @@ class GapFiller {
   // Coverage as `nook evaluate` measures it: the same elements, visibility and rule (views beyond
   // the reach above only add to view counts, never to coverage).
   evaluation::Evaluation Evaluate(const evaluation::ObservationLog& log) const {
-    return evaluation::EvaluateObservations(*plan_, mesh_, model_, log, objects_, eval_options_);
+    return evaluation::EvaluateObservations(*plan_, mesh_, model_, log, mission_.objects, eval_options_);
   }
 
   Eigen::Vector3f Local(const Eigen::Vector3d& p) const { return (p - model_.local_origin_m).cast<float>(); }
@@ -301,7 +303,7 @@ class GapFiller {
   // Safe, seeing, gimbal-reachable viewpoints on cones about each patch normal, each scored by the
   // open triangles it sees at the GSD limit.
   std::vector<Candidate> MakeCandidates(const std::vector<Patch>& patches) {
-    const double d = plan_->stand_off_m > 0 ? plan_->stand_off_m : mission_.StandOffDistanceM();
+    const double d = plan_->StandOffM();
     const double clearance = mission_.requirements.min_clearance_m;
     const double pitch_min = mission_.flight.gimbal_pitch_min_deg, pitch_max = mission_.flight.gimbal_pitch_max_deg;
     std::vector<Candidate> candidates;
@@ -482,7 +484,6 @@ class GapFiller {
   Plan* plan_;
   GroundModel ground_;  // before safety_, which reads it
   SafetyChecker safety_;
-  std::vector<PhotographicObjectSpec> objects_;
   evaluation::EvaluateOptions eval_options_;
   evaluation::SurfaceModel model_;
   std::vector<int32_t> state_first_;      // per mesh triangle: its first element's state, or -1
@@ -529,4 +530,4 @@ GapFillingReport FillCoverageGaps(const Mission& mission, const Mesh& mesh, cons
   return filler.Run();
 }
 
-}  // namespace nook::planner
+}  // namespace nook::refinement

@@ -5,7 +5,7 @@
 
 #include <iostream>
 
-#include "planner/planner.h"
+#include "refinement/refine.h"
 #include "planner/strip_units.h"
 #include "tests/planner/planner_test_util.h"
 
@@ -73,7 +73,7 @@ class TowerTest : public ::testing::Test {
 };
 
 TEST_F(TowerTest, OneBodyCoversAllThreeStoreysAtTheGsd) {
-  const Plan plan = planner::PlanMission(mission_, tower_.mesh, *caster_);
+  const Plan plan = refinement::PlanAndRefine(mission_, tower_.mesh, *caster_);
   const testing::CoverageResult coverage = Coverage(testing::PosesOf(plan));
   std::cout << "tower (one body): " << plan.strips.size() << " strips, " << plan.NumViewpoints()
             << " viewpoints, wall area " << coverage.area_m2 << " m2, seen by >= 2 views at <= 1.25 GSD: "
@@ -88,7 +88,7 @@ TEST_F(TowerTest, OneBodyCoversAllThreeStoreysAtTheGsd) {
 }
 
 TEST_F(TowerTest, ViewpointsStandOffFromTheStoreyTheyPhotograph) {
-  const Plan plan = planner::PlanMission(mission_, tower_.mesh, *caster_);
+  const Plan plan = refinement::PlanAndRefine(mission_, tower_.mesh, *caster_);
   int facing = 0;
   for (const Viewpoint* v : plan.Viewpoints()) {
     Ray ray;
@@ -134,7 +134,7 @@ TEST_F(TowerTest, NaiveFixedRadiusRingFailsTheCheck) {
 TEST_F(TowerTest, AutoExtractionCoversTheWalls) {
   const Mission mission = testing::WriteMission(testing::MakeTempDir("planner_tower_auto"), tower_.mesh,
                                                 json::array({{{"type", "auto"}}}), kGsd);
-  const Plan plan = planner::PlanMission(mission, tower_.mesh, *caster_);
+  const Plan plan = refinement::PlanAndRefine(mission, tower_.mesh, *caster_);
   const testing::CoverageResult coverage = Coverage(testing::PosesOf(plan));
   std::cout << "tower (auto): " << plan.strips.size() << " strips, " << plan.NumViewpoints() << " viewpoints, "
             << 100 * coverage.Fraction() << " %\n";

@@ -1,4 +1,4 @@
-#include "evaluation/terrain.h"
+#include "core/terrain.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include "core/pose.h"
 #include "core/union_find.h"
 
-namespace nook::evaluation {
+namespace nook {
 namespace {
 
 
@@ -75,4 +75,4 @@ Terrain DetectTerrain(const Mesh& mesh, const TerrainOptions& options) {
   return terrain;
 }
 
-}  // namespace nook::evaluation
+}  // namespace nook

@@ -25,7 +25,7 @@
 #include "core/plan.h"
 #include "core/ray_caster.h"
 
-namespace nook::planner {
+namespace nook::refinement {
 
 struct GapFillingOptions {
   bool enabled = true;
@@ -83,4 +83,4 @@ struct GapFillingReport {
 GapFillingReport FillCoverageGaps(const Mission& mission, const Mesh& mesh, const RayCaster& caster,
                                   const GapFillingOptions& options, Plan* plan);
 
-}  // namespace nook::planner
+}  // namespace nook::refinement
