@@ -81,7 +81,9 @@ Command MakeEvaluateCommand() {
             if (!mission_problem.empty() && plan.mission.is_object() && !plan.mission.empty()) {
               NOOK_LOG(kWarning) << mission_problem << " (objects and evaluation thresholds fall back to defaults)";
             }
-            options.spec = mission.evaluation;
+            const evaluation::EvaluateOptions of_mission = evaluation::OptionsForMission(mission);
+            options.spec = of_mission.spec;  // the command line's --target-* selection stays
+            options.target_rules = of_mission.target_rules;
             if (max_incidence) options.spec.max_incidence_deg = *max_incidence;
             if (min_views) options.spec.min_views = *min_views;
             if (gsd_tolerance) options.spec.gsd_tolerance = *gsd_tolerance;

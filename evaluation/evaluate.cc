@@ -30,6 +30,13 @@ void EvaluateOptions::Validate() const {
   }
 }
 
+EvaluateOptions OptionsForMission(const Mission& mission) {
+  EvaluateOptions options;
+  options.spec = mission.evaluation;
+  options.target_rules.gimbal_pitch_max_deg = mission.flight.gimbal_pitch_max_deg;
+  return options;
+}
+
 std::vector<Eigen::Vector3d> ViewCenters(const Plan& plan) {
   std::vector<Eigen::Vector3d> centers;
   for (const Viewpoint* v : plan.Viewpoints()) centers.push_back(v->position_m);
@@ -49,6 +56,7 @@ EvaluateOptions ResolveOptions(const Plan& plan, EvaluateOptions options) {
   options.spec.samples_per_m2 = ElementDensityPerM2(plan, options.spec.samples_per_m2);
   options.visibility.gsd_limit_m = (1.0 + options.spec.gsd_tolerance) * plan.requirements.gsd_m;
   options.target_rules.region_margin_m = options.spec.region_margin_m;
+  options.target_rules.max_incidence_deg = options.spec.max_incidence_deg;
   const double stand_off = plan.StandOffM();
   if (std::isinf(options.visibility.max_range_m)) options.visibility.max_range_m = options.max_range_factor * stand_off;
   // The mission's evaluation.target, unless the caller (the command line) gave a selection itself.

@@ -38,6 +38,10 @@ struct EvaluateOptions {
   void Validate() const;
 };
 
+// Default options with the mission's thresholds (mission.evaluation) and the gimbal's upward
+// limit (which undersides are target): what `nook evaluate` and gap filling both start from.
+EvaluateOptions OptionsForMission(const Mission& mission);
+
 // Camera centres of every viewpoint in Plan::Viewpoints() order.
 std::vector<Eigen::Vector3d> ViewCenters(const Plan& plan);
 

@@ -23,6 +23,19 @@ std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster&
                                          std::numeric_limits<double>::infinity()});
     return hit.hit && terrain.mask[hit.triangle] != 0;
   };
+  // An underside is open where a camera fits under it, over something to fly above (exposure.h).
+  // The hemisphere probe would call it closed over a wide terrain, which every downward ray hits.
+  auto underside_open = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& normal) {
+    const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
+    const RayHit hit =
+        caster.Intersect({x + options.offset_m * normal, down, 0.0, std::numeric_limits<double>::infinity()});
+    // Seen from behind, the surface below is the inside of a solid the element is buried in.
+    if (!hit.hit || hit.normal.dot(down) >= 0 || hit.t < options.underside_min_room_m) return false;
+    // And the air under it reaches the outside (an eave's edge, an arcade's openings), unlike an
+    // attic floor's inside a closed house.
+    const Eigen::Vector3d air = x + down * (0.5 * options.underside_min_room_m);
+    return probe.Open(x, normal) || probe.Open(air, Eigen::Vector3d::UnitZ());
+  };
   std::vector<uint8_t> exposed(model.total_samples, 1);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, model.frames.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
@@ -33,7 +46,8 @@ std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster&
       for (int j = 0; j < k * k; ++j) {
         const Eigen::Vector2d b = SampleBarycentric(k, j);
         const Eigen::Vector3d x = f.a_m + b.x() * f.edge1_m + b.y() * f.edge2_m;
-        exposed[first + j] = probe.Open(x, f.normal) && !under_terrain(x, f.normal) ? 1 : 0;
+        const bool open = f.normal.z() < options.underside_normal_z ? underside_open(x, f.normal) : probe.Open(x, f.normal);
+        exposed[first + j] = open && !under_terrain(x, f.normal) ? 1 : 0;
       }
     }
   });

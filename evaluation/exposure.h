@@ -7,7 +7,15 @@
 // hemisphere (a Fibonacci sphere, directions within ~84 degrees of the normal), leaves the model
 // without hitting anything, and the first surface straight above it is not terrain (terrain.h:
 // a terrain mesh is open at its edges, so a wall's foot buried in a slope would otherwise find a
-// way out under it). The evaluation counts only exposed elements in the target area
+// way out under it). An element facing down (an underside: a soffit, a balcony, an arcade's
+// ceiling) is exposed where a camera fits under it instead: the surface straight below faces up
+// at it at least underside_min_room_m down (every downward ray of the probe would hit a wide
+// terrain), and the air there reaches the outside upwards (past an eave's edge, out of an
+// arcade's openings; not an attic floor's in a closed house). A floor on the ground or a slab on
+// a wall has no room; seen from behind, the surface
+// below is the inside of a solid; with nothing below at all it is the base of the model (a
+// terrain's underside, a model without ground), which no flight sees either. The
+// evaluation counts only exposed elements in the target area
 // (docs/evaluation.md "Target surface").
 #pragma once
 
@@ -23,6 +31,8 @@ struct ExposureOptions {
   int sphere_directions = 64;  // of which about half lie over each sample's hemisphere, plus the normal
   double min_cos_normal = 0.1;
   double offset_m = 0.005;     // rays start this far off the surface (float BVH)
+  double underside_min_room_m = 2.0;
+  double underside_normal_z = -0.5;  // "faces down": normal z below this
 };
 
 // Per element (SurfaceModel::element_begin numbering): 1 when it is exposed; degenerate triangles'

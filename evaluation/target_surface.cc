@@ -85,6 +85,13 @@ double DistanceToPolygonBoundary(const Eigen::Vector2d& p, const std::vector<Eig
   return best;
 }
 
+double TargetRuleOptions::UnreachableUndersideNz() const {
+  const double reach_deg = gimbal_pitch_max_deg + max_incidence_deg - underside_margin_deg;
+  // Every underside is within reach: no normal z is below -1.
+  if (reach_deg >= 90.0) return -2.0;
+  return -std::sin(reach_deg * 3.14159265358979323846 / 180.0);
+}
+
 nlohmann::ordered_json TargetSelectionJson(const EvaluationTargetSpec& selection) {
   nlohmann::ordered_json j;
   if (selection.all) j["all"] = true;
@@ -118,7 +125,8 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
   };
   Eigen::Vector3d bounds_lo, bounds_hi;
   MeshBounds(mesh, &bounds_lo, &bounds_hi);
-  auto faces_down = [&](int t) { return mesh.FaceNormal(t).z() < options.down_facing_nz; };
+  const double unreachable_nz = options.UnreachableUndersideNz();
+  auto faces_down = [&](int t) { return mesh.FaceNormal(t).z() < unreachable_nz; };
 
   for (const PhotographicObjectSpec& spec : objects) {
     ObjectTarget object;
@@ -167,7 +175,7 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
         if (!PointInPolygon(xy, footprint) && DistanceToPolygonBoundary(xy, footprint) > margin) continue;
         tris.push_back(t);
       }
-      object.rule = "body prism grown by " + Fmt(margin) + " m, above z_min " + Fmt(z_min) + " m, not facing down" +
+      object.rule = "body prism grown by " + Fmt(margin) + " m, above z_min " + Fmt(z_min) + " m, not an underside beyond the gimbal's reach" +
                     (spec.top ? "" : ", no roof (top false)");
     } else if (spec.type == ObjectType::kLine || spec.type == ObjectType::kPoint) {
       // The surface each of the object's viewpoints aims at, within a fraction of its footprint.
@@ -242,8 +250,8 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
         if (!spec.region_m.empty() && !PointInPolygon(mesh.TriangleCentroid(t).head<2>(), spec.region_m)) continue;
         tris.push_back(t);
       }
-      object.rule = spec.region_m.empty() ? "auto: every triangle not facing down, not terrain"
-                                          : "auto: triangles in its region, not facing down, not terrain";
+      object.rule = spec.region_m.empty() ? "auto: every triangle but terrain and undersides beyond the gimbal's reach"
+                                          : "auto: triangles in its region but terrain and undersides beyond the gimbal's reach";
     }
     if (spec.type != ObjectType::kLine && spec.type != ObjectType::kPoint) take_whole(tris);
     object.face.assign(tris.size(), -1);
@@ -307,7 +315,7 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
     }
     take_whole(all);
     target.rule = "all";
-    target.rule_json = {{"mode", "all"}, {"rule", "every triangle that does not face down and is not terrain (no objects)"}};
+    target.rule_json = {{"mode", "all"}, {"rule", "every triangle but terrain and undersides beyond the gimbal's reach (no objects)"}};
   }
   if (model != nullptr) target.element_mask = std::move(elements);
   target.rule_json["terrain"] = {
@@ -318,7 +326,8 @@ TargetSurface SelectTargetSurface(const Mesh& mesh, const std::vector<Photograph
   nlohmann::ordered_json options_json = {{"plane_distance_m", options.plane_distance_m},
                                          {"plane_max_angle_deg", options.plane_max_angle_deg},
                                          {"region_margin_m", options.region_margin_m},
-                                         {"down_facing_normal_z", options.down_facing_nz},
+                                         {"gimbal_pitch_max_deg", options.gimbal_pitch_max_deg},
+                                         {"unreachable_underside_normal_z", unreachable_nz},
                                          {"up_facing_normal_z", options.up_facing_nz},
                                          {"aim_radius_fraction", options.aim_radius_fraction}};
   target.rule_json["options"] = options_json;

@@ -20,7 +20,16 @@ struct TargetRuleOptions {
   double plane_distance_m = 0.5;      // plane: centroid within this of the polygon
   double plane_max_angle_deg = 60.0;  // plane: normal within this of the polygon's normal
   double region_margin_m = 2.0;       // body: prism grown by this (EvaluationSpec::region_margin_m)
-  double down_facing_nz = -0.5;       // "faces down": normal z below this (within 60 deg of -Z)
+  // Undersides (eave soffits, balconies, arcade ceilings) are target where the camera can look
+  // up at them: a surface tilted beta below the horizontal is seen at best beta - pitch_max from
+  // head-on, so it is target when that is within max_incidence_deg less the margin (every
+  // underside for DJI's +30 deg; only steep ones for a gimbal that cannot look up). Whether a
+  // camera fits under it is the exposure's rule (exposure.h).
+  double gimbal_pitch_max_deg = 30.0;  // the mission's flight.gimbal_pitch_max_deg
+  double max_incidence_deg = 70.0;     // the evaluation's (ResolveOptions sets it)
+  double underside_margin_deg = 5.0;
+  // "Faces down" beyond the gimbal's reach: normal z below this.
+  double UnreachableUndersideNz() const;
   double up_facing_nz = 0.866;        // body without `top`: normal z above this is the roof, not a target
   double aim_radius_fraction = 0.25;  // line/point: radius = this x the smaller footprint side
 };

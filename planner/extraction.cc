@@ -12,6 +12,7 @@
 #include "core/pose.h"
 #include "core/union_find.h"
 #include "core/terrain.h"
+#include "planner/roof_planes.h"
 
 namespace nook::planner {
 namespace {
@@ -427,6 +428,8 @@ ResolvedObject ResolveAuto(const Mission& mission, const PhotographicObjectSpec&
   // separate solids, stacked): one set of nadir bands over the group, whose levels each get their
   // own strips (terraces, eave tops, lower roofs), the floor the group's lowest point.
   UnionFind stacked(static_cast<int>(top_parts.size()));
+  std::vector<StructureLine> roof_lines;  // sloped roofs (roof_planes.h)
+  int roof_planes = 0;
   for (size_t a = 0; a < top_parts.size(); ++a) {
     for (size_t b = 0; b < a; ++b) {
       const TopPart& p = top_parts[a];
@@ -446,9 +449,15 @@ ResolvedObject ResolveAuto(const Mission& mission, const PhotographicObjectSpec&
       z_lo = std::min(z_lo, top_parts[i].z_lo);
       z_hi = std::max(z_hi, top_parts[i].z_hi);
     }
-    std::vector<TopLine> tops =
-        MakeTopLines(object.index, ConvexHull(corners), z_lo, std::max(z_hi, bounds_max.z()) + 1.0, geometry);
-    for (TopLine& top : tops) top.levels = true;
+    const Polygon2 outline = ConvexHull(corners);
+    std::vector<TopLine> tops = MakeTopLines(object.index, outline, z_lo, std::max(z_hi, bounds_max.z()) + 1.0, geometry);
+    const RoofStrips roofs = MakeRoofStrips(object.index, mesh, outline, z_lo, z_hi, geometry, options);
+    for (TopLine& top : tops) {
+      top.levels = true;
+      top.roof_planes = roofs.triangles;
+    }
+    roof_lines.insert(roof_lines.end(), roofs.lines.begin(), roofs.lines.end());
+    roof_planes += roofs.planes;
     resolved.tops.insert(resolved.tops.end(), tops.begin(), tops.end());
   }
   // Party walls and walls facing another building within the clearance: probe outwards from the
@@ -469,10 +478,12 @@ ResolvedObject ResolveAuto(const Mission& mission, const PhotographicObjectSpec&
     }
     resolved.lines.push_back(candidates[i]);
   }
+  resolved.lines.insert(resolved.lines.end(), roof_lines.begin(), roof_lines.end());
   resolved.resolved = {{"buildings", building_count},
                        {"line_objects", resolved.lines.size()},
                        {"enclosed_segments", enclosed},
-                       {"top_lines", resolved.tops.size()}};
+                       {"top_lines", resolved.tops.size()},
+                       {"roof_planes", roof_planes}};
   resolved.no_surface_message = object.region_m.empty() ? "the proxy holds no surface to extract objects from"
                                                         : "region_m encloses no proxy surface to extract objects from";
   return resolved;

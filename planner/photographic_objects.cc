@@ -11,6 +11,7 @@
 #include "core/pose.h"
 #include "planner/extraction.h"
 #include "planner/geometry2d.h"
+#include "planner/roof_planes.h"
 
 namespace nook::planner {
 namespace {
@@ -251,6 +252,7 @@ ResolvedObject ResolveBody(const Mission& mission, const PhotographicObjectSpec&
   }
   const double search_out = options.search_fraction * geometry.stand_off_m;
   ResolvedObject resolved;
+  int roof_planes = 0;
   for (size_t i = 0; i < footprint.size(); ++i) {
     const Eigen::Vector2d& a = footprint[i];
     const Eigen::Vector2d& b = footprint[(i + 1) % footprint.size()];
@@ -267,7 +269,13 @@ ResolvedObject ResolveBody(const Mission& mission, const PhotographicObjectSpec&
     Eigen::Vector3d bounds_min, bounds_max;
     MeshBounds(mesh, &bounds_min, &bounds_max);
     resolved.tops = MakeTopLines(object.index, footprint, *z_min, std::max(*z_max, bounds_max.z()) + 1.0, geometry);
-    for (TopLine& top : resolved.tops) top.levels = true;  // terraces, eave tops, lower roofs: their own strips
+    RoofStrips roofs = MakeRoofStrips(object.index, mesh, footprint, *z_min, *z_max, geometry, options);
+    for (TopLine& top : resolved.tops) {
+      top.levels = true;  // terraces, eave tops, lower roofs: their own strips
+      top.roof_planes = roofs.triangles;
+    }
+    resolved.lines.insert(resolved.lines.end(), roofs.lines.begin(), roofs.lines.end());
+    roof_planes = roofs.planes;
   }
   json corners = json::array();
   for (const Eigen::Vector2d& p : footprint) corners.push_back(Vec(p));
@@ -275,7 +283,8 @@ ResolvedObject ResolveBody(const Mission& mission, const PhotographicObjectSpec&
                        {"footprint_source", object.footprint_auto ? (concave ? "auto (outline)" : "auto (convex hull)") : "given"},
                        {"z_min_m", *z_min},
                        {"z_max_m", *z_max},
-                       {"faces", footprint.size()}};
+                       {"faces", footprint.size()},
+                       {"roof_planes", roof_planes}};
   resolved.no_surface_message = "the body encloses no proxy surface (no face or top meets the proxy)";
   return resolved;
 }

@@ -149,6 +149,10 @@ void PlannerOptions::Check() const {
   require(top_level_min_height_m >= 0, "top_level_min_height_m must be >= 0");
   require(top_level_margin_m >= 0, "top_level_margin_m must be >= 0");
   require(max_top_levels >= 1, "max_top_levels must be >= 1");
+  require(min_roof_slope_deg > 0 && min_roof_slope_deg < 90 - max_facade_tilt_deg,
+          "min_roof_slope_deg must be in (0, 90 - max_facade_tilt_deg)");
+  require(min_roof_plane_fraction >= 0, "min_roof_plane_fraction must be >= 0");
+  require(roof_plane_max_angle_deg > 0 && roof_plane_max_angle_deg < 45, "roof_plane_max_angle_deg must be in (0, 45)");
 }
 
 Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& caster, const PlannerOptions& options,

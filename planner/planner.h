@@ -40,6 +40,12 @@ struct PlannerOptions {
   double top_level_min_height_m = 1.0;
   double top_level_margin_m = 1.0;  // on top of the clearance, between a lower level's camera and the storeys above
   int max_top_levels = 6;
+  // Sloped roofs (roof_planes.h): planes steeper than this get strips along the slope with the
+  // camera on their normal, when at least this fraction of a photo's footprint W x H; their
+  // triangles' normals agree within roof_plane_max_angle_deg.
+  double min_roof_slope_deg = 15.0;
+  double min_roof_plane_fraction = 0.02;
+  double roof_plane_max_angle_deg = 8.0;
   // Spacing of the rays that project a structure line onto the proxy, as a fraction of the image
   // footprint width W; at most max_sample_spacing_m.
   double sample_spacing_fraction = 1.0 / 24.0;

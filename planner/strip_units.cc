@@ -336,7 +336,10 @@ std::vector<BuiltStrip> BuildTopStrips(std::span<const TopLine> lines, const Str
   // Per line, the surface under its band, sampled from above.
   std::vector<std::vector<TopSample>> under(lines.size());
   for (size_t s = 0; s < samples.size(); ++s) {
-    if (hits[s].hit) under[samples[s].line].push_back({hits[s].point_m.z(), samples[s].along, samples[s].across});
+    if (!hits[s].hit) continue;
+    const TopLine& line = lines[samples[s].line];
+    const bool roof = line.roof_planes && (*line.roof_planes)[hits[s].triangle];
+    under[samples[s].line].push_back({hits[s].point_m.z(), samples[s].along, samples[s].across, !roof});
   }
   std::vector<BuiltStrip> strips;
   std::vector<Ray> shot_rays;
@@ -429,6 +432,9 @@ std::vector<TopLevelRun> TopLevelRuns(const TopLine& line, std::vector<TopSample
     }
     return true;
   };
+  // Roof planes have strips of their own: they bound the clearance above, they are no level.
+  const double highest = under.front().z_m;
+  under.erase(std::remove_if(under.begin(), under.end(), [](const TopSample& s) { return !s.level; }), under.end());
   const double depth = options.top_level_depth_fraction * geometry.stand_off_m;
   const double gap = 0.5 * geometry.footprint_width_m;
   size_t first = 0;
@@ -442,7 +448,9 @@ std::vector<TopLevelRun> TopLevelRuns(const TopLine& line, std::vector<TopSample
     // storeys above (the highest level always does).
     std::vector<double> along;
     for (size_t k = first; k < last; ++k) {
-      if (level == 0 || clear(under[k].along_m, top + geometry.stand_off_m)) along.push_back(under[k].along_m);
+      if ((level == 0 && top >= highest) || clear(under[k].along_m, top + geometry.stand_off_m)) {
+        along.push_back(under[k].along_m);
+      }
     }
     first = last;
     if (along.empty()) continue;

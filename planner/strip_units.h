@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -84,11 +85,15 @@ struct TopLine {
   // Every horizontal level under the band gets its own strip (a body's terraces, eave tops and
   // lower roofs); a plane's top is one level.
   bool levels = false;
+  // Surface photographed by roof strips (roof_planes.h): it bounds a level's clearance but is
+  // no level itself. Per mesh triangle; null: none.
+  std::shared_ptr<const std::vector<uint8_t>> roof_planes;
 };
 
 // The surface under a top line's band, sampled from above: height, and position along/across.
 struct TopSample {
   double z_m = 0.0, along_m = 0.0, across_m = 0.0;
+  bool level = true;  // false on a roof plane (TopLine::roof_planes)
 };
 
 // One nadir strip of a top line: a contiguous run along the band of the surface of one level.

@@ -26,6 +26,9 @@ using planner::SafetyChecker;
 constexpr double kPi = 3.14159265358979323846;
 double DegToRad(double deg) { return deg * kPi / 180.0; }
 
+// Upward views stay this far inside the gimbal's limit (and the evaluation's incidence limit).
+constexpr double kGimbalMarginDeg = 2.0;
+
 // What an open surface element (evaluation/surface_samples.h) has so far: the directions
 // (element -> camera) of the views that see it at the GSD limit. Capped: beyond a handful the
 // parallax test is long settled.
@@ -92,8 +95,7 @@ class GapFiller {
         ground_(mesh, mission.flight.takeoff_sites_m),
         safety_(caster, mission.flight, mission.requirements.min_clearance_m, AltitudeAnchor(mission, ground_, *plan),
                 &ground_) {
-    evaluation::EvaluateOptions options_in;
-    options_in.spec = mission.evaluation;
+    evaluation::EvaluateOptions options_in = evaluation::OptionsForMission(mission);
     options_in.show_progress = false;
     eval_options_ = evaluation::ResolveOptions(*plan, options_in);
     // Coverage counts only views at the GSD limit or finer. A sample's GSD in a pinhole view is
@@ -123,17 +125,20 @@ class GapFiller {
     report.target_area_m2 = current.mission.target.target_area_m2;
     report.coverage_after = report.coverage_before;
     if (report.target_area_m2 <= 0 || plan_->NumViewpoints() == 0) return report;
-    const int budget = std::max(24, static_cast<int>(options_.max_added_fraction * plan_->NumViewpoints()));
+    // Upward shots are the only way to the undersides (the strips look level or down), so they
+    // have a budget of their own, of the same size.
+    const int per_kind = std::max(24, static_cast<int>(options_.max_added_fraction * plan_->NumViewpoints()));
+    std::array<int, 2> budget = {per_kind, per_kind};  // by Upward()
     const double min_gain = std::max(options_.min_gain_m2, options_.min_gain_fraction * report.target_area_m2);
 
-    for (int round = 0; round < options_.max_rounds && report.viewpoints_added < budget; ++round) {
+    for (int round = 0; round < options_.max_rounds && (budget[0] > 0 || budget[1] > 0); ++round) {
       InitialiseState(current, log);
       const std::vector<Patch> patches = FindPatches();
       if (patches.empty()) break;
       std::vector<Candidate> candidates = MakeCandidates(patches);
       report.candidates_tried += static_cast<int>(candidates.size());
       report.unreachable = unreachable_;
-      const std::vector<int> chosen = ChooseGreedily(&candidates, budget - report.viewpoints_added, min_gain);
+      const std::vector<int> chosen = ChooseGreedily(&candidates, &budget, min_gain);
       if (chosen.empty()) break;
       const int first_view = plan_->NumViewpoints();
       AppendFillStrips(candidates, chosen, round);
@@ -151,7 +156,7 @@ class GapFiller {
       NOOK_LOG(kDebug) << "gap filling round " << round + 1 << ": " << chosen.size() << " of " << candidates.size()
                        << " candidates taken, coverage " << report.coverage_after;
     }
-    report.budget_exhausted = report.viewpoints_added >= budget;
+    report.budget_exhausted = budget[0] <= 0 || budget[1] <= 0;
     std::stable_sort(report.unreachable.begin(), report.unreachable.end(),
                      [](const UnreachablePatch& a, const UnreachablePatch& b) { return a.area_m2 > b.area_m2; });
     return report;
@@ -306,6 +311,7 @@ class GapFiller {
     const double d = plan_->StandOffM();
     const double clearance = mission_.requirements.min_clearance_m;
     const double pitch_min = mission_.flight.gimbal_pitch_min_deg, pitch_max = mission_.flight.gimbal_pitch_max_deg;
+    const double max_incidence_deg = eval_options_.spec.max_incidence_deg;
     std::vector<Candidate> candidates;
     unreachable_.clear();
     for (const Patch& patch : patches) {
@@ -333,47 +339,81 @@ class GapFiller {
             direction = (std::cos(tilt) * patch.normal + std::sin(tilt) * (std::cos(turn) * t1 - std::sin(turn) * t2))
                             .normalized();
           }
-          // Nearer stand-offs where the view is blocked (a street canyon: the facing building),
-          // down to the free distance along the direction less the clearance.
-          const RayHit blocker = caster_.Intersect({patch.aim_m + direction * 0.02, direction, 0.0, distance});
-          const double free_range = blocker.hit ? blocker.t - clearance - options_.safety_margin_m - 0.1 : distance;
-          for (double factor : {1.0, 0.75, 0.55, 0.0}) {
-            const double range = factor > 0 ? distance * factor : std::min(free_range, 0.55 * distance);
-            if (factor == 0.0 && !(free_range < 0.55 * distance)) break;
-            if (range < 1.05 * clearance) {
-              fail(UnreachableReason::kNoRoom);
-              break;
-            }
-            Viewpoint v;
-            v.position_m = patch.aim_m + direction * range;
-            // Still too low (the base of a wall seen head-on): up to the minimum height above the
-            // ground, looking down a little; the distance, and so the GSD, hardly changes.
-            const double low = safety_.min_agl_m() + options_.safety_margin_m - ground_.HeightAboveGround(v.position_m);
-            if (low > 0) v.position_m.z() += low;
-            AimAt(&v, patch.aim_m);
-            v.target_m = patch.aim_m;
-            if (v.pitch_deg < pitch_min || v.pitch_deg > pitch_max) {
+          // An underside (an eave's soffit, a balcony, an arcade's ceiling) needs the camera to
+          // look up, at most as far as the gimbal goes: the direction comes down to that pitch,
+          // keeping its azimuth, while the incidence stays within the evaluation's limit; the
+          // stand-off shrinks with the incidence as for a tilt. A low eave leaves no room under
+          // it for the steepest view (the clearance above the ground), so shallower ones follow.
+          std::vector<std::pair<Eigen::Vector3d, double>> views;  // direction, stand-off
+          const double steepest = pitch_max - kGimbalMarginDeg;
+          if (-direction.z() > std::sin(DegToRad(steepest))) {
+            const Eigen::Vector2d horizontal = direction.head<2>();
+            if (horizontal.norm() < 1e-6) {  // straight below: the tilted cones give the azimuths
               fail(UnreachableReason::kGimbalRange);
+              continue;
+            }
+            for (double pitch_deg : {steepest, steepest / 2, std::min(steepest, 5.0)}) {
+              const double pitch = DegToRad(pitch_deg);
+              Eigen::Vector3d lowered;
+              lowered << std::cos(pitch) * horizontal.normalized(), -std::sin(pitch);
+              const double incidence = std::acos(std::clamp(lowered.dot(patch.normal), -1.0, 1.0));
+              if (incidence <= DegToRad(max_incidence_deg - kGimbalMarginDeg)) {
+                views.push_back({lowered, 0.95 * d * std::cos(incidence)});
+              }
+            }
+            if (views.empty()) {
+              fail(UnreachableReason::kGimbalRange);
+              continue;
+            }
+          } else {
+            views.push_back({direction, distance});
+          }
+          for (const auto& [view_direction, view_distance] : views) {
+            const size_t candidates_of_direction = candidates.size();
+            // Nearer stand-offs where the view is blocked (a street canyon: the facing building),
+            // down to the free distance along the direction less the clearance.
+            const RayHit blocker =
+                caster_.Intersect({patch.aim_m + view_direction * 0.02, view_direction, 0.0, view_distance});
+            const double free_range = blocker.hit ? blocker.t - clearance - options_.safety_margin_m - 0.1 : view_distance;
+            for (double factor : {1.0, 0.75, 0.55, 0.0}) {
+              const double range = factor > 0 ? view_distance * factor : std::min(free_range, 0.55 * view_distance);
+              if (factor == 0.0 && !(free_range < 0.55 * view_distance)) break;
+              if (range < 1.05 * clearance) {
+                fail(UnreachableReason::kNoRoom);
+                break;
+              }
+              Viewpoint v;
+              v.position_m = patch.aim_m + view_direction * range;
+              // Still too low (the base of a wall seen head-on): up to the minimum height above the
+              // ground, looking down a little; the distance, and so the GSD, hardly changes.
+              const double low = safety_.min_agl_m() + options_.safety_margin_m - ground_.HeightAboveGround(v.position_m);
+              if (low > 0) v.position_m.z() += low;
+              AimAt(&v, patch.aim_m);
+              v.target_m = patch.aim_m;
+              if (v.pitch_deg < pitch_min || v.pitch_deg > pitch_max) {
+                fail(UnreachableReason::kGimbalRange);
+                break;
+              }
+              if (!safety_.PointSafe(v.position_m, options_.safety_margin_m)) {
+                fail(UnreachableReason::kInsideClearance);
+                continue;
+              }
+              const Eigen::Vector3d sight = v.position_m - patch.aim_m;
+              const double sight_range = sight.norm();
+              const Eigen::Vector3d sight_direction = sight / sight_range;
+              const double lead = 0.02;
+              if (caster_.Occluded({patch.aim_m + sight_direction * lead, sight_direction, 0.0, sight_range - lead - 1e-3})) {
+                fail(UnreachableReason::kOccluded);
+                continue;
+              }
+              Candidate candidate;
+              candidate.viewpoint = v;
+              candidate.position_local = Local(v.position_m);
+              candidate.object = patch.object;
+              candidates.push_back(std::move(candidate));
               break;
             }
-            if (!safety_.PointSafe(v.position_m, options_.safety_margin_m)) {
-              fail(UnreachableReason::kInsideClearance);
-              continue;
-            }
-            const Eigen::Vector3d sight = v.position_m - patch.aim_m;
-            const double sight_range = sight.norm();
-            const Eigen::Vector3d sight_direction = sight / sight_range;
-            const double lead = 0.02;
-            if (caster_.Occluded({patch.aim_m + sight_direction * lead, sight_direction, 0.0, sight_range - lead - 1e-3})) {
-              fail(UnreachableReason::kOccluded);
-              continue;
-            }
-            Candidate candidate;
-            candidate.viewpoint = v;
-            candidate.position_local = Local(v.position_m);
-            candidate.object = patch.object;
-            candidates.push_back(std::move(candidate));
-            break;
+            if (candidates.size() > candidates_of_direction) break;
           }
         }
       }
@@ -425,16 +465,20 @@ class GapFiller {
 
   // Lazy greedy set cover: gains only shrink as picks accumulate, so a popped candidate whose
   // fresh gain still beats the next stored one is the true best.
-  std::vector<int> ChooseGreedily(std::vector<Candidate>* candidates, int budget, double min_gain) {
+  static int Upward(const Candidate& candidate) { return candidate.viewpoint.pitch_deg > 0 ? 1 : 0; }
+
+  // Takes from `budget` (by Upward()) what it picks.
+  std::vector<int> ChooseGreedily(std::vector<Candidate>* candidates, std::array<int, 2>* budget, double min_gain) {
     using Entry = std::pair<double, int>;  // (gain, -index): ties go to the lower index
     std::priority_queue<Entry> queue;
     for (size_t c = 0; c < candidates->size(); ++c) queue.push({Gain((*candidates)[c]), -static_cast<int>(c)});
     std::vector<int> chosen;
-    while (!queue.empty() && static_cast<int>(chosen.size()) < budget) {
+    while (!queue.empty() && ((*budget)[0] > 0 || (*budget)[1] > 0)) {
       const auto [stored, negative] = queue.top();
       queue.pop();
       if (stored < min_gain) break;
       const int c = -negative;
+      if ((*budget)[Upward((*candidates)[c])] <= 0) continue;
       const double gain = Gain((*candidates)[c]);
       if (!queue.empty() && gain < queue.top().first) {
         queue.push({gain, negative});
@@ -442,6 +486,7 @@ class GapFiller {
       }
       if (gain < min_gain) break;
       chosen.push_back(c);
+      --(*budget)[Upward((*candidates)[c])];
       for (uint32_t i : (*candidates)[c].gains) AddDirection(&state_[i], Direction((*candidates)[c], i));
     }
     std::sort(chosen.begin(), chosen.end());

@@ -6,11 +6,12 @@
 // FillCoverageGaps measures the plan with the evaluation's own surface elements, visibility and
 // coverage rule (the numbers `nook evaluate` reports: an element of the target surface is covered
 // when >= min_views views see it at <= (1 + gsd_tolerance) x the target GSD with enough
-// parallax), groups the uncovered target elements into patches (nearby, similar normals), and proposes candidate
-// viewpoints for each patch: on cones about the patch normal (tilts 0, 30, 55 degrees), at the
-// distance that keeps the GSD at the target for that tilt (d cos tilt), nearer
-// when the first spot is unsafe. A candidate must keep min_clearance_m and every no-fly and
-// altitude limit (SafetyChecker), see its aim point, and need a gimbal pitch in range. A greedy
+// parallax), groups the uncovered target elements into patches (nearby, similar normals), and
+// proposes candidate viewpoints for each patch: on cones about the patch normal (tilts 0, 30, 55
+// degrees), at the distance that keeps the GSD at the target for that tilt (d cos tilt), nearer
+// when the first spot is unsafe. An underside's directions come down to the gimbal's upward
+// limit (a soffit seen from below and outside at +28 degrees on DJI), incidence permitting.
+// A candidate must keep min_clearance_m and every no-fly and altitude limit (SafetyChecker), see its aim point, and need a gimbal pitch in range. A greedy
 // set cover then picks the candidates that add the most covered area, each scored by the same
 // per-view visibility; rounds repeat on what is still uncovered. Each pick becomes a one-shot
 // strip of kind "fill" of the object whose target it serves. Deterministic.
@@ -35,8 +36,9 @@ struct GapFillingOptions {
   double patch_max_angle_deg = 30.0;     // normals within this of the patch seed's
   std::vector<double> tilts_deg = {0.0, 30.0, 55.0};  // candidate cones about the patch normal
   int directions_per_tilt = 6;
-  // At most this many fill viewpoints in all, as a fraction of the strips' viewpoints (and at
-  // least 24): gap filling must not turn a structured flight into a cloud of single shots.
+  // At most this many fill viewpoints, as a fraction of the strips' viewpoints (and at least
+  // 24): gap filling must not turn a structured flight into a cloud of single shots. Upward shots
+  // (pitch > 0, for undersides no strip looks at) have a budget of their own of the same size.
   double max_added_fraction = 1.0;
   // A candidate is taken only when it adds at least this much covered area (m^2, or this
   // fraction of the target area when larger).

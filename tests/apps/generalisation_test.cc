@@ -1,9 +1,11 @@
 // The generalisation suite, reduced for CI (the full 40 instances are a benchmark:
 // bench/generalisation_suite.sh, docs/generalisation.md): one instance of each family of
-// `nook asset suite` (seed 1), three of them on sloping ground, each planned with `auto` and
-// with its hand-written objects through the CLI. Every plan must reach 95 % coverage at the GSD
-// (`nook evaluate`) and pass `nook check`, the independent preflight (clearance, crossings,
-// inside, AGL, battery), which shares no code with the planner's safety rules.
+// `nook asset suite` (seed 1), four of them on sloping ground, each planned with `auto` and
+// with its hand-written objects through the CLI. Every plan must pass `nook check`, the
+// independent preflight (clearance, crossings, inside, AGL, battery), which shares no code with
+// the planner's safety rules, and cover 95 % at the GSD (`nook evaluate`) of the target less what
+// gap filling shows unreachable (plan.json stats.gap_filling: a low eave's soffit with no room
+// for a camera above the ground's clearance), and 90 % of the whole target.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -20,7 +22,7 @@ class Generalisation : public ::testing::TestWithParam<std::string> {
   static void SetUpTestSuite() {
     suite_ = new fs::path(testing::MakeTempDir("suite"));
     std::string output;
-    ASSERT_EQ(testing::RunCommand(testing::NookBinary().string() + " asset suite --count 12 --seed 1 --out " +
+    ASSERT_EQ(testing::RunCommand(testing::NookBinary().string() + " asset suite --count 18 --seed 1 --out " +
                                       suite_->string(), &output),
               0)
         << output;
@@ -51,14 +53,25 @@ TEST_P(Generalisation, PlansCoverAndPassThePreflight) {
     const double fraction = coverage["coverage"]["fraction"].get<double>();
     std::printf("%s %s: coverage %.2f %% of %.0f m2\n", GetParam().c_str(), kind.c_str(), 100 * fraction,
                 coverage["coverage"]["target_area_m2"].get<double>());
-    EXPECT_GE(fraction, 0.95);
+    const nlohmann::json plan_json = nlohmann::json::parse(ReadFile(plan / "plan.json"));
+    double unreachable = 0;
+    for (const auto& [reason, area] : plan_json["stats"]["gap_filling"]["unreachable_area_m2_by_reason"].items()) {
+      unreachable += area.get<double>();
+    }
+    const double target = coverage["coverage"]["target_area_m2"].get<double>();
+    const double covered = coverage["coverage"]["covered_area_m2"].get<double>();
+    std::printf("  unreachable %.1f m2: %.2f %% of the reachable target\n", unreachable,
+                100 * covered / (target - unreachable));
+    EXPECT_GE(covered / (target - unreachable), 0.95);
+    EXPECT_GE(fraction, 0.90);
     EXPECT_GT(coverage["coverage"]["target_area_m2"].get<double>(), 100.0);
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(OneOfEachFamily, Generalisation,
-                         ::testing::Values("00_tiered_tower", "07_gabled_house", "02_domed_drum", "09_bell_tower",
-                                           "04_stepped_terrace", "11_gate_wall"));
+                         ::testing::Values("00_tiered_tower", "10_gabled_house", "02_domed_drum", "12_bell_tower",
+                                           "04_stepped_terrace", "14_gate_wall", "06_hipped_house",
+                                           "16_open_belfry", "08_arcaded_courtyard"));
 
 }  // namespace
 }  // namespace nook

@@ -217,8 +217,9 @@ TEST(GapFilling, ReportsTheSlotItCannotReachAndWhy) {
     EXPECT_TRUE(reason == "not_open" || reason == "inside_clearance" || reason == "occluded") << reason;
     unreachable += area.get<double>();
   }
-  // The slot's two walls are 2 x 200 m2; gap filling finds most of them beyond reach.
-  EXPECT_GT(unreachable, 200.0) << gap.dump();
+  // The slot's two walls are 2 x 200 m2. A camera above the slot sees their upper parts within
+  // the incidence limit; the lower halves (2 x 100 m2) gap filling finds beyond reach.
+  EXPECT_GT(unreachable, 150.0) << gap.dump();
   EXPECT_LT(unreachable, 500.0) << gap.dump();
   ASSERT_FALSE(gap["unreachable_patches"].empty());
   const json& largest = gap["unreachable_patches"][0];

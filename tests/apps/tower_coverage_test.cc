@@ -39,10 +39,9 @@ class TowerMission : public ::testing::Test {
   }
 
   static double Coverage(const Plan& plan) {
-    evaluation::EvaluateOptions options;
-    options.show_progress = false;
     const Mission mission = MissionOfPlan(plan);
-    options.spec = mission.evaluation;
+    evaluation::EvaluateOptions options = evaluation::OptionsForMission(mission);
+    options.show_progress = false;
     return evaluation::EvaluatePlan(plan, *mesh_, mission.objects, options).mission.target.Fraction();
   }
 

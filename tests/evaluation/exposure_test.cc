@@ -1,7 +1,7 @@
 // Exposure (evaluation/exposure.h): surface that no camera anywhere can see is not target. A box
 // closed inside another box is wholly unexposed, a box outside wholly exposed, a column standing
-// half inside a wall exactly half; EvaluatePlan leaves the unexposed triangles out of the target
-// and says how much it left out.
+// half inside a wall exactly half; an underside only where a camera fits under it; EvaluatePlan
+// leaves the unexposed triangles out of the target and says how much it left out.
 #include "evaluation/exposure.h"
 
 #include <gtest/gtest.h>
@@ -25,9 +25,29 @@ TEST(Exposure, EnclosedSurfaceIsUnexposedAndOpenSurfaceExposed) {
   model.exposed = evaluation::ExposedElements(model, caster);
   const std::vector<float> exposed = evaluation::ExposedFractions(model);
   ASSERT_EQ(exposed.size(), static_cast<size_t>(mesh.NumTriangles()));
-  for (int t = outer; t < outer + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], 1.0f) << t;
+  // Faces 0-1 of a box are its bottom: with nothing under them, the base of the model (no
+  // camera flies beneath it).
+  for (int t = outer; t < outer + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], t < outer + 2 ? 0.0f : 1.0f) << t;
   for (int t = inner; t < inner + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], 0.0f) << t;
-  for (int t = outside; t < outside + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], 1.0f) << t;
+  for (int t = outside; t < outside + 12; ++t) EXPECT_FLOAT_EQ(exposed[t], t < outside + 2 ? 0.0f : 1.0f) << t;
+}
+
+TEST(Exposure, UndersidesAreOpenWhereACameraFitsUnderThem) {
+  Mesh mesh = testing::EmptyBoxMesh();
+  AddBox(&mesh, {-50, -50, -1}, {50, 50, 0});           // the ground
+  const int high = AddBox(&mesh, {0, 0, 6}, {10, 10, 7});   // a slab 6 m up (an eave, a balcony)
+  const int low = AddBox(&mesh, {20, 0, 1.5}, {30, 10, 2});  // a bench 1.5 m up: no room
+  const int sitting = AddBox(&mesh, {0, 20, 0}, {10, 30, 4});  // a block on the ground
+  const RayCaster caster(mesh);
+  evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 4.0);
+  model.exposed = evaluation::ExposedElements(model, caster);
+  const std::vector<float> exposed = evaluation::ExposedFractions(model);
+  EXPECT_FLOAT_EQ(exposed[high], 1.0f);
+  EXPECT_FLOAT_EQ(exposed[high + 1], 1.0f);
+  EXPECT_FLOAT_EQ(exposed[low], 0.0f);
+  EXPECT_FLOAT_EQ(exposed[low + 1], 0.0f);
+  EXPECT_FLOAT_EQ(exposed[sitting], 0.0f);
+  EXPECT_FLOAT_EQ(exposed[sitting + 2], 1.0f);  // its top
 }
 
 TEST(Exposure, ColumnHalfInsideAWallIsHalfExposed) {
@@ -75,9 +95,11 @@ TEST(Exposure, EvaluationLeavesUnexposedTrianglesOutOfTheTarget) {
     EXPECT_EQ(result.target.mask[t], 0) << t;
     hidden_area += mesh.TriangleArea(t);
   }
-  for (int t = shell; t < shell + 12; ++t) EXPECT_EQ(result.target.mask[t], 1) << t;
-  EXPECT_EQ(result.target.rule_json["unexposed"]["triangles"], 12);
-  EXPECT_NEAR(result.target.rule_json["unexposed"]["area_m2"].get<double>(), hidden_area, 1e-6);
+  // The shell's bottom (faces 0-1) has nothing under it: the base of the model, unexposed too.
+  for (int t = shell; t < shell + 12; ++t) EXPECT_EQ(result.target.mask[t], t < shell + 2 ? 0 : 1) << t;
+  const double base_area = mesh.TriangleArea(shell) + mesh.TriangleArea(shell + 1);
+  EXPECT_EQ(result.target.rule_json["unexposed"]["triangles"], 14);
+  EXPECT_NEAR(result.target.rule_json["unexposed"]["area_m2"].get<double>(), hidden_area + base_area, 1e-6);
 }
 
 }  // namespace
