@@ -6,6 +6,7 @@
 #include "apps/cli_util.h"
 #include "apps/command.h"
 #include "core/error.h"
+#include "core/logging.h"
 #include "core/mesh_io.h"
 #include "core/mission.h"
 #include "ortho/ortho.h"
@@ -62,7 +63,16 @@ Command MakeOrthoCommand() {
             const Mission mission = LoadMission(mission_path);
             OrthoOptions options = ReadOrthoOptions(mission);  // command-line options override it
             options.out_dir = out_dir;
-            if (!view.empty()) options.view = OrthoViewSpec::Parse(view, "--view");
+            if (!view.empty()) {
+              const OrthoViewSpec chosen = OrthoViewSpec::Parse(view, "--view");
+              // ortho.extent_m belongs to the mission's own view (a DOM's XY box, a facade's u, v):
+              // another kind of view from the command line (nook run's facades) does not take it.
+              if (chosen.kind != options.view.kind && options.extent) {
+                NOOK_LOG(kInfo) << "ortho.extent_m is the mission's view's; --view " << view << " covers its own extent";
+                options.extent.reset();
+              }
+              options.view = chosen;
+            }
             if (gsd != 0) options.gsd_m = gsd;
             if (!dodge.empty()) options.dodge.method = ParseDodgeMethod(dodge, "--dodge");
             if (!extent.empty()) options.extent = ParseExtent(extent);
@@ -87,7 +97,11 @@ Command MakeOrthoCommand() {
             std::printf("%zu image(s), %.1f Mpx with %s in %.1f s (%s)\n", summary.images.size(), summary.megapixels,
                         summary.backend.c_str(), summary.seconds,
                         summary.georeferenced ? summary.crs.c_str() : "no CRS");
-            return summary.images.empty() ? 1 : 0;
+            // A view with nothing to show (a statue has no facade plane) is the model's, not an error.
+            if (summary.images.empty()) {
+              NOOK_LOG(kWarning) << "the " << (view.empty() ? "mission's" : view) << " view has nothing to show: no image written";
+            }
+            return 0;
           }};
 }
 

@@ -31,6 +31,7 @@ void PrintSummary(const PipelineSummary& summary) {
   for (const StageResult& stage : summary.stages) {
     const std::string status = stage.ran ? "ran" : stage.skipped ? "skipped (inputs unchanged)" : stage.note;
     std::printf("%-10s %-28s %8.1f\n", stage.name.c_str(), status.c_str(), stage.seconds);
+    if (!stage.error.empty()) std::fprintf(stderr, "nook run: stage %s failed: %s\n", stage.name.c_str(), stage.error.c_str());
     total += stage.seconds;
   }
   std::printf("%-10s %-28s %8.1f\n", "total", "", total);
@@ -70,8 +71,9 @@ Command MakeRunCommand() {
             options.out_dir = out;
             options.stages = SplitList(stages);
             options.baselines = SplitList(baselines);
-            PrintSummary(RunPipeline(options));
-            return 0;
+            const PipelineSummary summary = RunPipeline(options);
+            PrintSummary(summary);
+            return summary.Failed() ? 1 : 0;
           }};
 }
 
@@ -89,8 +91,9 @@ Command MakeDemoCommand() {
             options.mission = AssetsDir() / "tower" / "mission.json";
             options.out_dir = out;
             options.baselines = {"orbit"};
-            PrintSummary(RunPipeline(options));
-            return 0;
+            const PipelineSummary summary = RunPipeline(options);
+            PrintSummary(summary);
+            return summary.Failed() ? 1 : 0;
           }};
 }
 

@@ -171,14 +171,27 @@ struct StageRunner {
            std::find(options.stages.begin(), options.stages.end(), stage) != options.stages.end();
   }
 
+  bool FailedStage(const std::string& stage) const {
+    return std::any_of(summary->stages.begin(), summary->stages.end(),
+                       [&](const StageResult& s) { return s.name == stage && s.failed; });
+  }
+
   // Runs `body` unless the stamp matches `fingerprint` and every output exists with the size and
-  // hash the stamp recorded when the stage wrote it.
-  void Run(const std::string& stage, const std::string& fingerprint, const std::vector<fs::path>& outputs,
-           const std::function<void()>& body) {
+  // hash the stamp recorded when the stage wrote it, or a stage in `needs` failed.
+  void Run(const std::string& stage, const std::vector<std::string>& needs, const std::string& fingerprint,
+           const std::vector<fs::path>& outputs, const std::function<void()>& body) {
     StageResult result;
     result.name = stage;
     if (!Selected(stage)) {
       result.note = "not selected";
+      summary->stages.push_back(result);
+      return;
+    }
+    for (const std::string& need : needs) {
+      if (!FailedStage(need)) continue;
+      result.failed = true;
+      result.note = "not run: the " + need + " stage failed";
+      NOOK_LOG(kWarning) << "stage " << stage << ": " << result.note;
       summary->stages.push_back(result);
       return;
     }
@@ -198,9 +211,24 @@ struct StageRunner {
     NOOK_LOG(kInfo) << "stage " << stage << " ...";
     const auto start = std::chrono::steady_clock::now();
     fs::remove(stamp);  // a failed stage must run again next time
-    body();
-    result.ran = true;
+    try {
+      body();
+    } catch (const Error& error) {  // the mission was checked before any stage: this is the stage's
+      result.error = error.what();
+    } catch (const std::bad_alloc&) {
+      result.error = "out of memory (a raster or a model too large for this machine: see docs/limits.md)";
+    } catch (const std::exception& error) {  // a library's own (OpenCV, GDAL through a wrapper)
+      result.error = error.what();
+    }
     result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!result.error.empty()) {
+      result.failed = true;
+      result.note = "failed";
+      NOOK_LOG(kError) << "stage " << stage << " failed: " << result.error;
+      summary->stages.push_back(result);
+      return;
+    }
+    result.ran = true;
     WriteFileAtomically(stamp, stamp_text + OutputsFingerprint(outputs));
     NOOK_LOG(kInfo) << "stage " << stage << " done in " << result.seconds << " s";
     summary->stages.push_back(result);
@@ -208,6 +236,10 @@ struct StageRunner {
 };
 
 }  // namespace
+
+bool PipelineSummary::Failed() const {
+  return std::any_of(stages.begin(), stages.end(), [](const StageResult& s) { return s.failed; });
+}
 
 PipelineSummary RunPipeline(const PipelineOptions& options) {
   for (const std::string& stage : options.stages) {
@@ -226,11 +258,11 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
   const std::string proxy = FileFingerprint(mission.proxy.path);
   const fs::path plan_json = out / "plan" / "plan.json";
 
-  runner.Run("plan", MissionWithout(mission, {"run", "ortho", "evaluation"}) + proxy, {plan_json},
+  runner.Run("plan", {}, MissionWithout(mission, {"run", "ortho", "evaluation"}) + proxy, {plan_json},
              [&] { RunCommandOrThrow({"plan", mission_path, "--out", (out / "plan").string()}); });
 
   const std::string render_width = options.full_size_previews ? "0" : std::to_string(settings.run.preview_width_px);
-  runner.Run("render", FileFingerprint(plan_json) + render_width + settings.run.backend + settings.run.outputs,
+  runner.Run("render", {"plan"}, FileFingerprint(plan_json) + render_width + settings.run.backend + settings.run.outputs,
              {out / "render"}, [&] {  // every image: a truncated JPEG runs the stage again
                std::vector<std::string> args = {"render", plan_json.string(), "--out", (out / "render").string(),
                                                 "--backend", settings.run.backend, "--outputs", settings.run.outputs};
@@ -238,7 +270,7 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
                RunCommandOrThrow(args);
              });
 
-  runner.Run("evaluate", FileFingerprint(plan_json) + MissionWithout(mission, {"run", "ortho"}),
+  runner.Run("evaluate", {"plan"}, FileFingerprint(plan_json) + MissionWithout(mission, {"run", "ortho"}),
              {out / "evaluation" / "coverage.json"},
              [&] { RunCommandOrThrow({"evaluate", plan_json.string(), "--out", (out / "evaluation").string()}); });
 
@@ -246,7 +278,7 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
   // GSD, their default pixel size).
   json ortho_inputs = {mission.raw["proxy"], mission.raw.value("ortho", json()), mission.requirements.gsd_m,
                        settings.run.ortho_views};
-  runner.Run("ortho", ortho_inputs.dump() + proxy, {out / "ortho"}, [&] {
+  runner.Run("ortho", {}, ortho_inputs.dump() + proxy, {out / "ortho"}, [&] {
     for (const std::string& view : settings.run.ortho_views) {
       std::vector<std::string> args = {"ortho", mission_path, "--view", view, "--out", (out / "ortho").string()};
       // Defaults of a run: Wallis dodging, and a DOM/facade pixel of twice the photo GSD (the proxy's
@@ -263,7 +295,7 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
   });
 
   if (!options.baselines.empty()) {
-    runner.Run("baselines", MissionWithout(mission, {"run", "ortho"}) + proxy + [&] {
+    runner.Run("baselines", {}, MissionWithout(mission, {"run", "ortho"}) + proxy + [&] {
       std::string names;
       for (const std::string& b : options.baselines) names += b + ",";
       return names;

@@ -25,18 +25,23 @@ struct StageResult {
   bool ran = false;
   double seconds = 0.0;
   std::string note;      // why a stage did not run ("no planner in this build")
+  bool failed = false;   // it ran and failed (`error`), or a stage it needs did (`note`)
+  std::string error;
 };
 
 struct PipelineSummary {
   std::vector<StageResult> stages;
   std::filesystem::path index_html;
+  bool Failed() const;  // any stage
 };
 
 // "plan", "render", "evaluate", "ortho", "baselines", "report".
 const std::vector<std::string>& PipelineStageNames();
 
-// Runs the pipeline; throws nook::InputError for a bad mission or stage name, nook::Error when a
-// stage fails (the stage's stamp is not written, so the next run retries it).
+// Runs the pipeline; throws nook::InputError for a bad mission or stage name. A stage that fails
+// (nook::Error, out of memory) is recorded with its reason and its stamp is not written, so the
+// next run retries it; the stages that do not need it still run (ortho and baselines need no
+// plan), and the report shows the failure. The caller exits non-zero when summary.Failed().
 PipelineSummary RunPipeline(const PipelineOptions& options);
 
 }  // namespace nook::cli

@@ -8,8 +8,12 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "core/error.h"
 #include "core/file_util.h"
 #include "core/logging.h"
+#if NOOK_HAVE_ORTHO
+#include "ortho/raster_io.h"
+#endif
 
 namespace nook::cli {
 namespace fs = std::filesystem;
@@ -47,33 +51,38 @@ std::string Number(const json& value, const char* format, double scale = 1.0) {
 }
 
 // Browsers do not show TIFF: a JPEG preview (at most 2048 px) beside each GeoTIFF / TIFF image.
+// A JPEG preview of a GeoTIFF (DOM, facades) at most kPreviewSidePx on its longer side, read
+// decimated through the file's overviews: a 400 Mpx DOM costs the preview's memory, not its own.
 fs::path PreviewOf(const fs::path& tiff) {
+  constexpr int kPreviewSidePx = 2048;
   const fs::path preview = tiff.parent_path() / (tiff.stem().string() + "_preview.jpg");
   if (fs::exists(preview) && fs::last_write_time(preview) >= fs::last_write_time(tiff)) return preview;
-  cv::Mat image = cv::imread(tiff.string(), cv::IMREAD_UNCHANGED);
-  if (image.empty()) return {};
-  if (image.depth() != CV_8U) return {};
-  if (image.channels() == 4) {
-    // Composite over white where alpha says nothing was seen.
-    std::vector<cv::Mat> channels;
-    cv::split(image, channels);
-    cv::Mat alpha;
-    channels[3].convertTo(alpha, CV_32F, 1.0 / 255);
-    cv::Mat bgr;
-    cv::merge(std::vector<cv::Mat>(channels.begin(), channels.begin() + 3), bgr);
-    bgr.convertTo(bgr, CV_32FC3);
-    cv::Mat alpha3;
-    cv::merge(std::vector<cv::Mat>{alpha, alpha, alpha}, alpha3);
-    bgr = bgr.mul(alpha3) + (cv::Scalar::all(1.0) - alpha3) * 255.0;
-    bgr.convertTo(image, CV_8UC3);
+#if NOOK_HAVE_ORTHO
+  RgbaImage rgba;
+  try {
+    rgba = RasterFile::Open(tiff)->ReadDecimated(kPreviewSidePx);
+  } catch (const Error& error) {
+    NOOK_LOG(kWarning) << "no preview of " << tiff.string() << ": " << error.what();
+    return {};
   }
-  const double scale = std::min(1.0, 2048.0 / std::max(image.cols, image.rows));
-  if (scale < 1) cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_AREA);
+  // Composited over white where alpha says nothing was seen; BGR for OpenCV.
+  cv::Mat image(rgba.height, rgba.width, CV_8UC3);
+  for (int y = 0; y < rgba.height; ++y) {
+    for (int x = 0; x < rgba.width; ++x) {
+      const uint8_t* p = rgba.Pixel(x, y);
+      const int alpha = p[3];
+      cv::Vec3b& out = image.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) out[2 - c] = static_cast<uint8_t>((p[c] * alpha + 255 * (255 - alpha) + 127) / 255);
+    }
+  }
   WriteFileAtomically(preview, [&](const fs::path& temporary) {
     cv::imwrite(temporary.string() + ".jpg", image, {cv::IMWRITE_JPEG_QUALITY, 88});
     fs::rename(temporary.string() + ".jpg", temporary);
   });
   return preview;
+#else
+  return {};
+#endif
 }
 
 std::vector<fs::path> FilesIn(const fs::path& dir, const std::vector<std::string>& extensions) {
@@ -190,9 +199,11 @@ fs::path WriteRunReport(const Mission& mission, const fs::path& out, const Pipel
 
   html << "<h2>Stages</h2>\n<table><tr><th>stage</th><th>status</th><th>seconds</th></tr>\n";
   for (const StageResult& stage : summary.stages) {
-    const std::string status = stage.ran ? "ran" : stage.skipped ? "skipped (inputs unchanged)" : stage.note;
-    html << "<tr><td>" << HtmlEscape(stage.name) << "</td><td>" << HtmlEscape(status) << "</td><td>"
-         << (stage.ran ? Number(stage.seconds, "%.1f") : "-") << "</td></tr>\n";
+    std::string status = stage.ran ? "ran" : stage.skipped ? "skipped (inputs unchanged)" : stage.note;
+    if (!stage.error.empty()) status += ": " + stage.error;
+    html << "<tr" << (stage.failed ? " class=\"missing\"" : "") << "><td>" << HtmlEscape(stage.name) << "</td><td>"
+         << HtmlEscape(status) << "</td><td>" << (stage.ran || stage.failed ? Number(stage.seconds, "%.1f") : "-")
+         << "</td></tr>\n";
   }
   html << "</table>\n</body></html>\n";
   const fs::path index = out / "index.html";

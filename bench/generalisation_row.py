@@ -24,6 +24,10 @@ def main():
     terrain = "sloping" if mission["flight"]["takeoff_m"][2] != 0 else "flat"
     stats = plan["stats"]
     fraction = coverage["coverage"]["fraction"]
+    # What gap filling shows no camera can reach (a low eave's soffit, a slot), and the coverage of the rest.
+    unreachable = sum(stats.get("gap_filling", {}).get("unreachable_area_m2_by_reason", {}).values())
+    target = coverage["coverage"]["target_area_m2"]
+    reachable = coverage["coverage"]["covered_area_m2"] / (target - unreachable) if target > unreachable else 1.0
     best, beaten = None, False
     for path in sorted(glob.glob(os.path.join(instance, "baselines", "*", "eval", "coverage.json"))):
         base_dir = os.path.dirname(os.path.dirname(path))
@@ -37,9 +41,10 @@ def main():
                                                  base_stats["time_s"] <= stats["time_s"]):
             beaten = True
     baseline = "-" if best is None else "%s %d, %.1f, %.1f %%" % (best[0], best[1], best[2], 100 * best[3])
-    print("| %s | %s | %s | %d | %.1f | %.1f %% | %.2f | %s | %s%s |" %
+    print("| %s | %s | %s | %d | %.1f | %.1f %% | %.0f | %.1f %% | %.2f | %s | %s%s |" %
           (os.path.basename(instance), terrain, kind, stats["photos"], stats["time_s"] / 60, 100 * fraction,
-           1000 * coverage["median_gsd_m"]["p50"], status, baseline, " BEATEN" if beaten else ""))
+           unreachable, 100 * reachable, 1000 * coverage["median_gsd_m"]["p50"], status, baseline,
+           " BEATEN" if beaten else ""))
 
 
 if __name__ == "__main__":

@@ -13,8 +13,8 @@ out=${3:-build/suite}
 nook=${NOOK_BINARY:-build/apps/nook}
 rm -rf "$out"
 "$nook" asset suite --out "$out" --count "$count" --seed "$seed" >/dev/null
-echo "| instance | terrain | objects | photos | flight min | coverage | GSD p50 mm | preflight | best baseline: photos, min, coverage |"
-echo "|---|---|---|---:|---:|---:|---:|---|---|"
+echo "| instance | terrain | objects | photos | flight min | coverage | unreachable m2 | of reachable | GSD p50 mm | preflight | best baseline: photos, min, coverage |"
+echo "|---|---|---|---:|---:|---:|---:|---:|---:|---|---|"
 failed=0
 for dir in "$out"/*/; do
   dir=${dir%/}
@@ -36,9 +36,12 @@ python3 - "$out/rows.md" <<'PY'
 import statistics, sys
 rows = [line.split("|") for line in open(sys.argv[1]) if line.startswith("|")]
 v = sorted(float(r[6].strip().rstrip("%").strip()) for r in rows)
-beaten = sum("BEATEN" in r[9] for r in rows)
+reach = sorted(float(r[8].strip().rstrip("%").strip()) for r in rows)
+beaten = sum("BEATEN" in r[11] for r in rows)
 print()
-print("%d plans: coverage min %.1f %%, median %.1f %%, >= 95 %%: %d of %d; a baseline as good with fewer photos "
-      "or less flight time: %d" % (len(v), v[0], statistics.median(v), sum(x >= 95 for x in v), len(v), beaten))
+print("%d plans: coverage min %.1f %%, median %.1f %%, >= 95 %%: %d of %d; of the reachable target min %.1f %%, "
+      ">= 95 %%: %d; a baseline as good with fewer photos or less flight time: %d" %
+      (len(v), v[0], statistics.median(v), sum(x >= 95 for x in v), len(v), reach[0], sum(x >= 95 for x in reach),
+       beaten))
 PY
 exit $failed

@@ -7,6 +7,7 @@
 #include <gdal_utils.h>
 #include <ogr_spatialref.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <mutex>
@@ -169,6 +170,30 @@ RgbaImage RasterFile::Read(int x0, int y0, int w, int h) const {
   }
   if (status != CE_None) throw Error(impl_->path + ": read failed: " + LastGdalError());
   return tile;
+}
+
+RgbaImage RasterFile::ReadDecimated(int max_side_px) const {
+  const int w = width_px(), h = height_px();
+  const double scale = std::min(1.0, static_cast<double>(max_side_px) / std::max(w, h));
+  const int out_w = std::max(1, static_cast<int>(std::lround(w * scale)));
+  const int out_h = std::max(1, static_cast<int>(std::lround(h * scale)));
+  RgbaImage image(out_w, out_h);
+  GDALDataset* ds = impl_->dataset;
+  const int count = ds->GetRasterCount();
+  const GSpacing pixel = 4, line = 4 * static_cast<GSpacing>(out_w);
+  GDALRasterIOExtraArg extra;
+  INIT_RASTERIO_EXTRA_ARG(extra);
+  extra.eResampleAlg = GRIORA_Average;
+  CPLErr status = CE_None;
+  for (int b = 0; b < 4 && status == CE_None; ++b) {
+    GDALRasterBand* band = nullptr;
+    if (b < 3) band = ds->GetRasterBand(count >= 3 ? b + 1 : 1);
+    else if (count >= 4) band = ds->GetRasterBand(4);
+    else band = ds->GetRasterBand(1)->GetMaskBand();
+    status = band->RasterIO(GF_Read, 0, 0, w, h, image.rgba.data() + b, out_w, out_h, GDT_Byte, pixel, line, &extra);
+  }
+  if (status != CE_None) throw Error(impl_->path + ": read failed: " + LastGdalError());
+  return image;
 }
 
 void RasterFile::BuildOverviews() {

@@ -46,6 +46,10 @@ class RasterFile {
   // Writes / reads the pixel window of `tile` whose top-left pixel is (x0, y0).
   void Write(int x0, int y0, const RgbaImage& tile);
   RgbaImage Read(int x0, int y0, int w, int h) const;
+  // The whole raster scaled down (average) so its longer side is at most max_side_px, read
+  // through the overviews where the file has them: memory for the result only, whatever the
+  // raster's size (a 400 Mpx DOM's preview).
+  RgbaImage ReadDecimated(int max_side_px) const;
   // Average-resampled internal overviews down to ~256 px (GeoTIFF written by this class).
   void BuildOverviews();
   // Flushes and closes; throws nook::Error when GDAL reports a write failure.

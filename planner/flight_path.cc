@@ -13,6 +13,7 @@
 #include "core/logging.h"
 #include "core/mesh_io.h"
 #include "core/pose.h"
+#include "planner/nearest_points.h"
 #include "planner/takeoff_sites.h"
 
 namespace nook::planner {
@@ -147,7 +148,7 @@ void FlySite(const Mission& mission, const RayCaster& caster, const GroundModel&
     node_cost[k] = PolylineCost(points, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), weights);
   }
 
-  // 4. Eq. 3 costs between all ends: straight when clear, else the grid detour estimate.
+  // 4. Eq. 3 costs between the ends: straight when clear, else the grid detour estimate.
   Eigen::Vector3d region_lo = depot, region_hi = depot;
   for (const Eigen::Vector3d& p : end_point) {
     region_lo = region_lo.cwiseMin(p);
@@ -174,9 +175,26 @@ void FlySite(const Mission& mission, const RayCaster& caster, const GroundModel&
   const int m = 2 * n;
   std::vector<double> matrix(static_cast<size_t>(m) * m, kInfeasibleCost);
   std::vector<uint8_t> blocked(static_cast<size_t>(m) * m, 0);
+  // Legs are tested against the proxy between near ends only: each end's kLegNeighbours nearest
+  // (nearest_points.h) and the depot's. A good tour joins near ends; a far leg keeps its straight
+  // cost untested, and every leg the tour takes is planned exactly and checked when the
+  // waypoints are built (step 7), so the leg tests grow with the ends, not with their square.
+  constexpr int kLegNeighbours = 32;
+  std::vector<uint8_t> tested(static_cast<size_t>(m) * m, 0);
+  {
+    const std::vector<std::vector<int>> near_ends = NearestPoints(end_point, kLegNeighbours);
+    for (int a = 0; a < m; ++a) {
+      for (int b : near_ends[a]) tested[static_cast<size_t>(std::min(a, b)) * m + std::max(a, b)] = 1;
+      tested[a] = tested[static_cast<size_t>(m) + a] = 1;  // to and from the depot's ends (0, 1)
+    }
+  }
   tbb::parallel_for(0, m, [&](int a) {
     for (int b = a + 1; b < m; ++b) {
       if ((a >> 1) == (b >> 1)) continue;
+      if (!tested[static_cast<size_t>(a) * m + b]) {
+        matrix[a * m + b] = matrix[b * m + a] = PolylineCost({end_point[a], end_point[b]}, out_dir[a], -out_dir[b], weights);
+        continue;
+      }
       if (safety.SegmentSafe(end_point[a], end_point[b])) {
         const double c = PolylineCost({end_point[a], end_point[b]}, out_dir[a], -out_dir[b], weights);
         matrix[a * m + b] = matrix[b * m + a] = c;

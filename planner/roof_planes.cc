@@ -1,9 +1,11 @@
 #include "planner/roof_planes.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
-#include <unordered_map>
 
 #include "core/union_find.h"
 #include "planner/photographic_objects.h"
@@ -14,7 +16,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 double Cos(double deg) { return std::cos(deg * kPi / 180.0); }
 
-// Distance from p to the polygon's boundary (0 inside counts as inside via PointInPolygon).
+// Distance from p to the polygon's boundary.
 double BoundaryDistance(const Eigen::Vector2d& p, const Polygon2& polygon) {
   double best = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < polygon.size(); ++i) {
