@@ -116,7 +116,9 @@ Command MakeEvaluateCommand() {
               } else {
                 log = evaluation::ObserveViews(plan, caster, model, resolved);
               }
-              if (shard.empty()) model.exposed = evaluation::ExposedElements(model, caster);
+              if (shard.empty()) {
+                model.exposed = evaluation::ExposedElements(model, caster, evaluation::ExposureOf(resolved));
+              }
             }
             const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             if (!shard.empty()) {

@@ -37,6 +37,13 @@ EvaluateOptions OptionsForMission(const Mission& mission) {
   return options;
 }
 
+ExposureOptions ExposureOf(const EvaluateOptions& options) {
+  ExposureOptions exposure;
+  exposure.gimbal_pitch_max_deg = options.target_rules.gimbal_pitch_max_deg;
+  exposure.max_incidence_deg = options.spec.max_incidence_deg;
+  return exposure;
+}
+
 std::vector<Eigen::Vector3d> ViewCenters(const Plan& plan) {
   std::vector<Eigen::Vector3d> centers;
   for (const Viewpoint* v : plan.Viewpoints()) centers.push_back(v->position_m);
@@ -135,7 +142,7 @@ Evaluation EvaluatePlan(const Plan& plan, const Mesh& mesh, const std::vector<Ph
   const EvaluateOptions options = ResolveOptions(plan, input);
   SurfaceModel model = BuildSurfaceModel(mesh, options.spec.samples_per_m2);
   const RayCaster caster(mesh);
-  model.exposed = ExposedElements(model, caster);
+  model.exposed = ExposedElements(model, caster, ExposureOf(options));
   const ObservationLog log = ObserveViews(plan, caster, model, options);
   return EvaluateObservations(plan, mesh, model, log, objects, options);
 }

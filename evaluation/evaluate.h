@@ -16,6 +16,7 @@
 #include "core/mission.h"
 #include "core/plan.h"
 #include "core/ray_caster.h"
+#include "evaluation/exposure.h"
 #include "evaluation/mission_metrics.h"
 #include "evaluation/surface_samples.h"
 #include "evaluation/target_surface.h"
@@ -41,6 +42,9 @@ struct EvaluateOptions {
 // Default options with the mission's thresholds (mission.evaluation) and the gimbal's upward
 // limit (which undersides are target): what `nook evaluate` and gap filling both start from.
 EvaluateOptions OptionsForMission(const Mission& mission);
+
+// The exposure rule's limits from the evaluation's (the gimbal's upward limit, the incidence).
+ExposureOptions ExposureOf(const EvaluateOptions& options);
 
 // Camera centres of every viewpoint in Plan::Viewpoints() order.
 std::vector<Eigen::Vector3d> ViewCenters(const Plan& plan);

@@ -10,6 +10,16 @@
 #include "core/terrain.h"
 
 namespace nook::evaluation {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// The upward views an underside's room is probed along: the gimbal's limit less this, and half
+// that elevation; azimuths the way it faces and this far to either side.
+constexpr double kGimbalMarginDeg = 2.0;
+constexpr double kIncidenceMarginDeg = 5.0;
+const double kAzimuthSpreadRad = 40.0 * kPi / 180.0;
+
+}  // namespace
 
 std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster& caster, const ExposureOptions& options) {
   const OpenSpaceProbe probe(caster, options.sphere_directions, options.min_cos_normal, options.offset_m);
@@ -31,6 +41,29 @@ std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster&
         caster.Intersect({x + options.offset_m * normal, down, 0.0, std::numeric_limits<double>::infinity()});
     // Seen from behind, the surface below is the inside of a solid the element is buried in.
     if (!hit.hit || hit.normal.dot(down) >= 0 || hit.t < options.underside_min_room_m) return false;
+    // A camera looking up at it within the gimbal's limit has room in front of it: some upward
+    // view, its azimuth the way the element faces (any, for a level ceiling), is free for
+    // underside_min_room_m (not a soffit that faces the wall it overhangs).
+    const Eigen::Vector2d facing = normal.head<2>();
+    std::vector<Eigen::Vector2d> azimuths;
+    if (facing.norm() > 0.1) {
+      const Eigen::Vector2d a = facing.normalized();
+      const double c = std::cos(kAzimuthSpreadRad), s = std::sin(kAzimuthSpreadRad);
+      azimuths = {a, {c * a.x() - s * a.y(), s * a.x() + c * a.y()}, {c * a.x() + s * a.y(), -s * a.x() + c * a.y()}};
+    } else {
+      for (int k = 0; k < 8; ++k) azimuths.emplace_back(std::cos(k * kPi / 4), std::sin(k * kPi / 4));
+    }
+    const double elevation = (options.gimbal_pitch_max_deg - kGimbalMarginDeg) * kPi / 180.0;
+    const double min_cos = std::cos((options.max_incidence_deg - kIncidenceMarginDeg) * kPi / 180.0);
+    bool room_in_front = false;
+    for (const Eigen::Vector2d& a : azimuths) {
+      for (double e : {elevation, 0.5 * elevation}) {
+        const Eigen::Vector3d view(std::cos(e) * a.x(), std::cos(e) * a.y(), -std::sin(e));  // element -> camera
+        if (view.dot(normal) < min_cos) continue;
+        if (!caster.Occluded({x + options.offset_m * normal, view, 0.0, options.underside_min_room_m})) room_in_front = true;
+      }
+    }
+    if (!room_in_front) return false;
     // And the air under it reaches the outside (an eave's edge, an arcade's openings), unlike an
     // attic floor's inside a closed house.
     const Eigen::Vector3d air = x + down * (0.5 * options.underside_min_room_m);

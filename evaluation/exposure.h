@@ -10,8 +10,10 @@
 // way out under it). An element facing down (an underside: a soffit, a balcony, an arcade's
 // ceiling) is exposed where a camera fits under it instead: the surface straight below faces up
 // at it at least underside_min_room_m down (every downward ray of the probe would hit a wide
-// terrain), and the air there reaches the outside upwards (past an eave's edge, out of an
-// arcade's openings; not an attic floor's in a closed house). A floor on the ground or a slab on
+// terrain), an upward view within the gimbal's limit and the incidence limit, the way it faces,
+// is free for as far (not a soffit facing the wall it overhangs), and the air under it reaches
+// the outside upwards (past an eave's edge, out of an arcade's openings; not an attic floor's in
+// a closed house). A floor on the ground or a slab on
 // a wall has no room; seen from behind, the surface
 // below is the inside of a solid; with nothing below at all it is the base of the model (a
 // terrain's underside, a model without ground), which no flight sees either. The
@@ -33,6 +35,8 @@ struct ExposureOptions {
   double offset_m = 0.005;     // rays start this far off the surface (float BVH)
   double underside_min_room_m = 2.0;
   double underside_normal_z = -0.5;  // "faces down": normal z below this
+  double gimbal_pitch_max_deg = 30.0;  // how far up the camera looks (the mission's flight)
+  double max_incidence_deg = 70.0;     // the evaluation's
 };
 
 // Per element (SurfaceModel::element_begin numbering): 1 when it is exposed; degenerate triangles'

@@ -114,7 +114,7 @@ class GapFiller {
     const double reach = 1.05 * gsd_limit * std::max(camera.FxPx(), camera.FyPx()) * std::pow(1.0 + corner * corner, 0.75);
     eval_options_.visibility.max_range_m = std::min(eval_options_.visibility.max_range_m, reach);
     model_ = evaluation::BuildSurfaceModel(mesh, eval_options_.spec.samples_per_m2);
-    model_.exposed = evaluation::ExposedElements(model_, caster);
+    model_.exposed = evaluation::ExposedElements(model_, caster, evaluation::ExposureOf(eval_options_));
   }
 
   GapFillingReport Run() {

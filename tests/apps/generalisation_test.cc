@@ -3,9 +3,8 @@
 // `nook asset suite` (seed 1), four of them on sloping ground, each planned with `auto` and
 // with its hand-written objects through the CLI. Every plan must pass `nook check`, the
 // independent preflight (clearance, crossings, inside, AGL, battery), which shares no code with
-// the planner's safety rules, and cover 95 % at the GSD (`nook evaluate`) of the target less what
-// gap filling shows unreachable (plan.json stats.gap_filling: a low eave's soffit with no room
-// for a camera above the ground's clearance), and 90 % of the whole target.
+// the planner's safety rules, and cover 95 % of its target at the GSD (`nook evaluate`); what gap
+// filling shows unreachable (plan.json stats.gap_filling) is printed beside it.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
@@ -62,8 +61,7 @@ TEST_P(Generalisation, PlansCoverAndPassThePreflight) {
     const double covered = coverage["coverage"]["covered_area_m2"].get<double>();
     std::printf("  unreachable %.1f m2: %.2f %% of the reachable target\n", unreachable,
                 100 * covered / (target - unreachable));
-    EXPECT_GE(covered / (target - unreachable), 0.95);
-    EXPECT_GE(fraction, 0.90);
+    EXPECT_GE(fraction, 0.95);
     EXPECT_GT(coverage["coverage"]["target_area_m2"].get<double>(), 100.0);
   }
 }

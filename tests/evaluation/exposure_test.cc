@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "evaluation/evaluate.h"
 #include "tests/box_mesh.h"
 #include "tests/evaluation/synthetic_scenes.h"
@@ -48,6 +50,39 @@ TEST(Exposure, UndersidesAreOpenWhereACameraFitsUnderThem) {
   EXPECT_FLOAT_EQ(exposed[low + 1], 0.0f);
   EXPECT_FLOAT_EQ(exposed[sitting], 0.0f);
   EXPECT_FLOAT_EQ(exposed[sitting + 2], 1.0f);  // its top
+}
+
+// A quad a-b-c-d appended with its normal along `facing` (reversed when needed).
+int AddFacing(Mesh* mesh, std::array<Eigen::Vector3d, 4> quad, const Eigen::Vector3d& facing) {
+  if ((quad[1] - quad[0]).cross(quad[2] - quad[0]).dot(facing) < 0) std::swap(quad[1], quad[3]);
+  const int first_triangle = mesh->NumTriangles();
+  const int first = mesh->NumVertices();
+  for (const Eigen::Vector3d& p : quad) mesh->positions.push_back((p - mesh->origin_m).cast<float>());
+  mesh->triangles.emplace_back(first, first + 1, first + 2);
+  mesh->triangles.emplace_back(first, first + 2, first + 3);
+  mesh->triangle_material.insert(mesh->triangle_material.end(), 2, 0);
+  mesh->triangle_group.insert(mesh->triangle_group.end(), 2, 0);
+  return first_triangle;
+}
+
+TEST(Exposure, SoffitFacingTheWallItOverhangsHasNoRoomForACamera) {
+  Mesh mesh = testing::EmptyBoxMesh();
+  AddBox(&mesh, {-50, -50, -1}, {50, 50, 0});    // the ground
+  AddBox(&mesh, {10, -10, 0}, {12, 20, 15});     // a wall, longer than the soffit
+  // Two 45-degree undersides 6 m up: one facing the wall 0.3 m away, one facing open space.
+  const Eigen::Vector3d to_wall = Eigen::Vector3d(1, 0, -1).normalized(), away = Eigen::Vector3d(-1, 0, -1).normalized();
+  const int facing_wall = AddFacing(&mesh, {{{9.0, 0, 6.0}, {9.7, 0, 6.7}, {9.7, 10, 6.7}, {9.0, 10, 6.0}}}, to_wall);
+  const int facing_out = AddFacing(&mesh, {{{-5.0, 0, 6.7}, {-4.3, 0, 6.0}, {-4.3, 10, 6.0}, {-5.0, 10, 6.7}}}, away);
+  ASSERT_GT(mesh.FaceNormal(facing_wall).dot(to_wall), 0.999);
+  ASSERT_GT(mesh.FaceNormal(facing_out).dot(away), 0.999);
+  const RayCaster caster(mesh);
+  evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 16.0);
+  model.exposed = evaluation::ExposedElements(model, caster);
+  const std::vector<float> exposed = evaluation::ExposedFractions(model);
+  EXPECT_FLOAT_EQ(exposed[facing_wall], 0.0f);
+  EXPECT_FLOAT_EQ(exposed[facing_wall + 1], 0.0f);
+  EXPECT_FLOAT_EQ(exposed[facing_out], 1.0f);
+  EXPECT_FLOAT_EQ(exposed[facing_out + 1], 1.0f);
 }
 
 TEST(Exposure, ColumnHalfInsideAWallIsHalfExposed) {
