@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numeric>
+#include <tuple>
 
 #include "core/union_find.h"
 
@@ -141,17 +143,27 @@ std::vector<TakeoffSite> ChooseTakeoffSites(const Mission& mission, const RayCas
       if (boxes[i].Gap(boxes[j]) <= options.cluster_gap_m) groups.Unite(static_cast<int>(i), static_cast<int>(j));
     }
   }
-  std::vector<int> site_of_root(used.size(), -1);
+  std::vector<Box2> group_boxes(used.size());
+  for (size_t i = 0; i < used.size(); ++i) group_boxes[groups.Find(static_cast<int>(i))].Add(boxes[i]);
+  // A site per group, or per tile of a group wider than max_site_extent_m (by the strip's middle).
+  std::map<std::tuple<int, int64_t, int64_t>, int> site_of;
   std::vector<Box2> site_boxes;
   for (size_t i = 0; i < used.size(); ++i) {
     const int root = groups.Find(static_cast<int>(i));
-    if (site_of_root[root] < 0) {
-      site_of_root[root] = static_cast<int>(sites.size());
+    const Box2& group = group_boxes[root];
+    std::tuple<int, int64_t, int64_t> key{root, 0, 0};
+    if ((group.hi - group.lo).maxCoeff() > options.max_site_extent_m) {
+      const Eigen::Vector2d middle = 0.5 * (boxes[i].lo + boxes[i].hi);
+      key = {root, static_cast<int64_t>(std::floor((middle.x() - group.lo.x()) / options.max_site_extent_m)),
+             static_cast<int64_t>(std::floor((middle.y() - group.lo.y()) / options.max_site_extent_m))};
+    }
+    const auto [it, inserted] = site_of.try_emplace(key, static_cast<int>(sites.size()));
+    if (inserted) {
       sites.push_back({Eigen::Vector3d::Zero(), {}});
       site_boxes.emplace_back();
     }
-    sites[site_of_root[root]].strips.push_back(used[i]);
-    site_boxes[site_of_root[root]].Add(boxes[i]);
+    sites[it->second].strips.push_back(used[i]);
+    site_boxes[it->second].Add(boxes[i]);
   }
   if (sites.empty()) {
     // Nothing to fly: a site beside the model keeps the path stage's messages meaningful.

@@ -2,8 +2,9 @@
 //
 // A mission may name its sites (`flight.takeoff_m`: one point or a list); each strip is then
 // flown from the nearest one (horizontal distance to the strip's middle viewpoint). Without any,
-// the strips are grouped by single linkage (strips closer than `cluster_gap_m` share a site) and
-// each group gets a take-off point beside its own viewpoints, not beside the whole model: a pair
+// the strips are grouped by single linkage (strips closer than `cluster_gap_m` share a site, a
+// group wider than `max_site_extent_m` is split into tiles of that side) and each group gets a
+// take-off point beside its own viewpoints, not beside the whole model: a pair
 // of buildings in a city model is flown from the street next to them, not from 10 km away.
 //
 // A chosen point stands on the ground (GroundModel::HeightAt) next to the photos it serves,
@@ -27,6 +28,10 @@ struct TakeoffSiteOptions {
   // Strips farther apart than this (closest viewpoints, horizontally) fly from separate sites
   // when the mission names none: a 250 m ferry at 5 m/s is most of a minute each way, per sortie.
   double cluster_gap_m = 250.0;
+  // A group wider than this (a district, whose buildings all stand within the gap of the next)
+  // is split into tiles of this side, each flown from its own site: the pilot keeps the drone
+  // in sight, and a sortie's ferry stays short.
+  double max_site_extent_m = 300.0;
   // The first candidate stands this far beyond the clearance outside the strips' viewpoints; each
   // further ring adds ring_step_m.
   double first_offset_m = 5.0;
