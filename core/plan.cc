@@ -1,5 +1,6 @@
 #include "core/plan.h"
 
+#include <cmath>
 #include <sstream>
 
 #include "core/error.h"
@@ -65,6 +66,22 @@ Camera CameraFromJson(const JsonReader& c) {
 }
 
 }  // namespace
+
+double Round6(double value) {
+  const double rounded = std::round(value * 1e6) / 1e6;
+  return rounded == 0.0 ? 0.0 : rounded;
+}
+
+Eigen::Vector3d Round6(const Eigen::Vector3d& v) { return {Round6(v.x()), Round6(v.y()), Round6(v.z())}; }
+
+void RoundForPlan(Viewpoint* viewpoint) {
+  viewpoint->position_m = Round6(viewpoint->position_m);
+  viewpoint->target_m = Round6(viewpoint->target_m);
+  viewpoint->heading_deg = Round6(viewpoint->heading_deg);
+  if (viewpoint->heading_deg >= 360.0) viewpoint->heading_deg = 0.0;
+  viewpoint->pitch_deg = Round6(viewpoint->pitch_deg);
+  viewpoint->distance_m = Round6(viewpoint->distance_m);
+}
 
 ordered_json PlanToJson(const Plan& plan) {
   ordered_json out;

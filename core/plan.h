@@ -79,6 +79,13 @@ struct Plan {
 
 // Serialises deterministically (fixed key order, shortest round-trip numbers): the same plan gives
 // byte-identical text.
+// plan.json keeps micrometres and micro-degrees: short, stable text (-0 written as 0).
+double Round6(double value);
+Eigen::Vector3d Round6(const Eigen::Vector3d& v);
+// A viewpoint as plan.json stores it: position, target, angles and distance rounded by Round6,
+// heading in [0, 360).
+void RoundForPlan(Viewpoint* viewpoint);
+
 nlohmann::ordered_json PlanToJson(const Plan& plan);
 Plan PlanFromJson(const nlohmann::json& json, const std::string& source);
 

@@ -155,44 +155,46 @@ void RasterFile::Write(int x0, int y0, const RgbaImage& tile) {
   if (status != CE_None) throw Error(impl_->path + ": write failed: " + LastGdalError());
 }
 
-RgbaImage RasterFile::Read(int x0, int y0, int w, int h) const {
-  RgbaImage tile(w, h);
-  GDALDataset* ds = impl_->dataset;
+namespace {
+
+// Reads window (x0, y0, w, h) of bands 1-3 (grey replicated) and the alpha (band 4 or the mask)
+// into `image`, resampled to its size as `extra` says.
+CPLErr ReadRgba(GDALDataset* ds, int x0, int y0, int w, int h, RgbaImage* image, GDALRasterIOExtraArg* extra) {
   const int count = ds->GetRasterCount();
-  const GSpacing pixel = 4, line = 4 * static_cast<GSpacing>(w);
+  const GSpacing pixel = 4, line = 4 * static_cast<GSpacing>(image->width);
   CPLErr status = CE_None;
   for (int b = 0; b < 4 && status == CE_None; ++b) {
     GDALRasterBand* band = nullptr;
     if (b < 3) band = ds->GetRasterBand(count >= 3 ? b + 1 : 1);
     else if (count >= 4) band = ds->GetRasterBand(4);
     else band = ds->GetRasterBand(1)->GetMaskBand();
-    status = band->RasterIO(GF_Read, x0, y0, w, h, tile.rgba.data() + b, w, h, GDT_Byte, pixel, line, nullptr);
+    status = band->RasterIO(GF_Read, x0, y0, w, h, image->rgba.data() + b, image->width, image->height, GDT_Byte, pixel,
+                            line, extra);
   }
-  if (status != CE_None) throw Error(impl_->path + ": read failed: " + LastGdalError());
+  return status;
+}
+
+}  // namespace
+
+RgbaImage RasterFile::Read(int x0, int y0, int w, int h) const {
+  RgbaImage tile(w, h);
+  if (ReadRgba(impl_->dataset, x0, y0, w, h, &tile, nullptr) != CE_None) {
+    throw Error(impl_->path + ": read failed: " + LastGdalError());
+  }
   return tile;
 }
 
 RgbaImage RasterFile::ReadDecimated(int max_side_px) const {
   const int w = width_px(), h = height_px();
   const double scale = std::min(1.0, static_cast<double>(max_side_px) / std::max(w, h));
-  const int out_w = std::max(1, static_cast<int>(std::lround(w * scale)));
-  const int out_h = std::max(1, static_cast<int>(std::lround(h * scale)));
-  RgbaImage image(out_w, out_h);
-  GDALDataset* ds = impl_->dataset;
-  const int count = ds->GetRasterCount();
-  const GSpacing pixel = 4, line = 4 * static_cast<GSpacing>(out_w);
+  RgbaImage image(std::max(1, static_cast<int>(std::lround(w * scale))),
+                  std::max(1, static_cast<int>(std::lround(h * scale))));
   GDALRasterIOExtraArg extra;
   INIT_RASTERIO_EXTRA_ARG(extra);
   extra.eResampleAlg = GRIORA_Average;
-  CPLErr status = CE_None;
-  for (int b = 0; b < 4 && status == CE_None; ++b) {
-    GDALRasterBand* band = nullptr;
-    if (b < 3) band = ds->GetRasterBand(count >= 3 ? b + 1 : 1);
-    else if (count >= 4) band = ds->GetRasterBand(4);
-    else band = ds->GetRasterBand(1)->GetMaskBand();
-    status = band->RasterIO(GF_Read, 0, 0, w, h, image.rgba.data() + b, out_w, out_h, GDT_Byte, pixel, line, &extra);
+  if (ReadRgba(impl_->dataset, 0, 0, w, h, &image, &extra) != CE_None) {
+    throw Error(impl_->path + ": read failed: " + LastGdalError());
   }
-  if (status != CE_None) throw Error(impl_->path + ": read failed: " + LastGdalError());
   return image;
 }
 

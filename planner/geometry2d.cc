@@ -35,6 +35,16 @@ double Cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
 }
 }  // namespace
 
+double DistanceToBoundary(const Eigen::Vector2d& point, const Polygon2& polygon) {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    const Eigen::Vector2d ab = polygon[i] - polygon[j];
+    const double t = std::clamp((point - polygon[j]).dot(ab) / std::max(1e-18, ab.squaredNorm()), 0.0, 1.0);
+    best = std::min(best, (polygon[j] + t * ab - point).norm());
+  }
+  return best;
+}
+
 Polygon2 ConvexHull(std::vector<Eigen::Vector2d> points) {
   std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());

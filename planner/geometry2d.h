@@ -14,6 +14,8 @@ using Polygon2 = std::vector<Eigen::Vector2d>;
 double SignedArea(const Polygon2& polygon);
 // Even-odd test; points on the boundary may go either way.
 bool PointInPolygon(const Eigen::Vector2d& point, const Polygon2& polygon);
+// Distance from `point` to the polygon's boundary (its nearest edge), inside or out.
+double DistanceToBoundary(const Eigen::Vector2d& point, const Polygon2& polygon);
 // Convex hull (Andrew's monotone chain), counter-clockwise, collinear points dropped. Fewer than
 // 3 distinct points give what there is.
 Polygon2 ConvexHull(std::vector<Eigen::Vector2d> points);

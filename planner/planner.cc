@@ -20,13 +20,6 @@ namespace {
 
 using nlohmann::json;
 
-// plan.json keeps micrometres and micro-degrees: short, stable text.
-double Round6(double value) {
-  const double rounded = std::round(value * 1e6) / 1e6;
-  return rounded == 0.0 ? 0.0 : rounded;
-}
-Eigen::Vector3d Round6(const Eigen::Vector3d& v) { return {Round6(v.x()), Round6(v.y()), Round6(v.z())}; }
-
 std::string Padded(int value, int width) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%0*d", width, value);
@@ -349,12 +342,7 @@ Plan PlanMission(const Mission& mission, const Mesh& mesh, const RayCaster& cast
         continue;
       }
       viewpoint.id = entry.viewpoint_ids[v];
-      viewpoint.position_m = Round6(viewpoint.position_m);
-      viewpoint.target_m = Round6(viewpoint.target_m);
-      viewpoint.heading_deg = Round6(viewpoint.heading_deg);
-      if (viewpoint.heading_deg >= 360.0) viewpoint.heading_deg = 0.0;
-      viewpoint.pitch_deg = Round6(viewpoint.pitch_deg);
-      viewpoint.distance_m = Round6(viewpoint.distance_m);
+      RoundForPlan(&viewpoint);
       strip.viewpoints.push_back(viewpoint);
     }
     if (close + blocked + gimbal > 0) {

@@ -16,19 +16,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 double Cos(double deg) { return std::cos(deg * kPi / 180.0); }
 
-// Distance from p to the polygon's boundary.
-double BoundaryDistance(const Eigen::Vector2d& p, const Polygon2& polygon) {
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < polygon.size(); ++i) {
-    const Eigen::Vector2d& a = polygon[i];
-    const Eigen::Vector2d& b = polygon[(i + 1) % polygon.size()];
-    const Eigen::Vector2d ab = b - a;
-    const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + t * ab - p).norm());
-  }
-  return best;
-}
-
 }  // namespace
 
 std::vector<RoofPlane> FindRoofPlanes(const Mesh& mesh, const Polygon2& footprint, double z_min_m, double z_max_m,
@@ -44,7 +31,7 @@ std::vector<RoofPlane> FindRoofPlanes(const Mesh& mesh, const Polygon2& footprin
     if (normal.isZero() || normal.z() <= min_nz || normal.z() >= max_nz) continue;
     const Eigen::Vector3d c = mesh.TriangleCentroid(t);
     if (c.z() <= z_min_m || c.z() > z_max_m + margin_m) continue;
-    if (!PointInPolygon(c.head<2>(), footprint) && BoundaryDistance(c.head<2>(), footprint) > margin_m) continue;
+    if (!PointInPolygon(c.head<2>(), footprint) && DistanceToBoundary(c.head<2>(), footprint) > margin_m) continue;
     candidate[t] = 1;
   }
   // Edges by their welded corners (1 mm), so unwelded exports join too.

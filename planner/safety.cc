@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "core/pose.h"
+#include "planner/geometry2d.h"
 
 namespace nook::planner {
 namespace {
@@ -23,16 +24,6 @@ bool InPolygon(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2
       inside = !inside;
   }
   return inside;
-}
-
-double PolygonBoundaryDistance(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vector2d& p) {
-  double best = kInf;
-  for (size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    const Eigen::Vector2d ab = polygon[i] - polygon[j];
-    const double t = std::clamp((p - polygon[j]).dot(ab) / std::max(1e-18, ab.squaredNorm()), 0.0, 1.0);
-    best = std::min(best, (polygon[j] + t * ab - p).norm());
-  }
-  return best;
 }
 
 std::string Fixed(double value, int digits = 2) {
@@ -69,7 +60,7 @@ double SafetyChecker::NoFlyDistance(const Eigen::Vector3d& p, int* inside_volume
   for (size_t v = 0; v < no_fly_.size(); ++v) {
     const NoFlyVolume& volume = no_fly_[v];
     const bool in_xy = InPolygon(volume.polygon_m, p.head<2>());
-    const double dxy = PolygonBoundaryDistance(volume.polygon_m, p.head<2>());
+    const double dxy = DistanceToBoundary(p.head<2>(), volume.polygon_m);
     const bool in_z = p.z() >= volume.z_min_m && p.z() <= volume.z_max_m;
     const double dz = in_z ? 0.0 : std::min(std::abs(p.z() - volume.z_min_m), std::abs(p.z() - volume.z_max_m));
     double d;

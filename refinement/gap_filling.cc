@@ -505,18 +505,7 @@ class GapFiller {
       strip.kind = "fill";
       Viewpoint v = candidate.viewpoint;
       v.id = strip.id + "_v000";
-      auto round6 = [](double value) {
-        const double r = std::round(value * 1e6) / 1e6;
-        return r == 0.0 ? 0.0 : r;
-      };
-      for (int k = 0; k < 3; ++k) {
-        v.position_m[k] = round6(v.position_m[k]);
-        v.target_m[k] = round6(v.target_m[k]);
-      }
-      v.heading_deg = round6(v.heading_deg);
-      if (v.heading_deg >= 360.0) v.heading_deg = 0.0;
-      v.pitch_deg = round6(v.pitch_deg);
-      v.distance_m = round6(v.distance_m);
+      RoundForPlan(&v);
       strip.viewpoints.push_back(v);
       plan_->strips.push_back(std::move(strip));
     }

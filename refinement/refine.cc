@@ -11,12 +11,10 @@ namespace {
 
 using nlohmann::json;
 
-double Round6(double value) {
-  const double r = std::round(value * 1e6) / 1e6;
-  return r == 0.0 ? 0.0 : r;
+json Vector(const Eigen::Vector3d& v) {
+  const Eigen::Vector3d r = Round6(v);
+  return {r.x(), r.y(), r.z()};
 }
-
-json Vector(const Eigen::Vector3d& v) { return {Round6(v.x()), Round6(v.y()), Round6(v.z())}; }
 
 // plan.stats["gap_filling"]: what it added, and what it shows it cannot reach, by reason, with
 // the largest such patches.

@@ -17,15 +17,20 @@ namespace {
 
 using testing::AddBox;
 
+// Per triangle, the exposed share of its elements at `elements_per_m2`.
+std::vector<float> ExposedFractionsOf(const Mesh& mesh, double elements_per_m2) {
+  const RayCaster caster(mesh);
+  evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, elements_per_m2);
+  model.exposed = evaluation::ExposedElements(model, caster);
+  return evaluation::ExposedFractions(model);
+}
+
 TEST(Exposure, EnclosedSurfaceIsUnexposedAndOpenSurfaceExposed) {
   Mesh mesh = testing::EmptyBoxMesh();
   const int outer = AddBox(&mesh, {0, 0, 0}, {20, 20, 20});
   const int inner = AddBox(&mesh, {8, 8, 8}, {12, 12, 12});
   const int outside = AddBox(&mesh, {30, 0, 0}, {34, 4, 4});
-  const RayCaster caster(mesh);
-  evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 4.0);
-  model.exposed = evaluation::ExposedElements(model, caster);
-  const std::vector<float> exposed = evaluation::ExposedFractions(model);
+  const std::vector<float> exposed = ExposedFractionsOf(mesh, 4.0);
   ASSERT_EQ(exposed.size(), static_cast<size_t>(mesh.NumTriangles()));
   // Faces 0-1 of a box are its bottom: with nothing under them, the base of the model (no
   // camera flies beneath it).
@@ -40,10 +45,7 @@ TEST(Exposure, UndersidesAreOpenWhereACameraFitsUnderThem) {
   const int high = AddBox(&mesh, {0, 0, 6}, {10, 10, 7});   // a slab 6 m up (an eave, a balcony)
   const int low = AddBox(&mesh, {20, 0, 1.5}, {30, 10, 2});  // a bench 1.5 m up: no room
   const int sitting = AddBox(&mesh, {0, 20, 0}, {10, 30, 4});  // a block on the ground
-  const RayCaster caster(mesh);
-  evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 4.0);
-  model.exposed = evaluation::ExposedElements(model, caster);
-  const std::vector<float> exposed = evaluation::ExposedFractions(model);
+  const std::vector<float> exposed = ExposedFractionsOf(mesh, 4.0);
   EXPECT_FLOAT_EQ(exposed[high], 1.0f);
   EXPECT_FLOAT_EQ(exposed[high + 1], 1.0f);
   EXPECT_FLOAT_EQ(exposed[low], 0.0f);
@@ -75,10 +77,7 @@ TEST(Exposure, SoffitFacingTheWallItOverhangsHasNoRoomForACamera) {
   const int facing_out = AddFacing(&mesh, {{{-5.0, 0, 6.7}, {-4.3, 0, 6.0}, {-4.3, 10, 6.0}, {-5.0, 10, 6.7}}}, away);
   ASSERT_GT(mesh.FaceNormal(facing_wall).dot(to_wall), 0.999);
   ASSERT_GT(mesh.FaceNormal(facing_out).dot(away), 0.999);
-  const RayCaster caster(mesh);
-  evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, 16.0);
-  model.exposed = evaluation::ExposedElements(model, caster);
-  const std::vector<float> exposed = evaluation::ExposedFractions(model);
+  const std::vector<float> exposed = ExposedFractionsOf(mesh, 16.0);
   EXPECT_FLOAT_EQ(exposed[facing_wall], 0.0f);
   EXPECT_FLOAT_EQ(exposed[facing_wall + 1], 0.0f);
   EXPECT_FLOAT_EQ(exposed[facing_out], 1.0f);
