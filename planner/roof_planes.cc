@@ -104,6 +104,9 @@ RoofStrips MakeRoofStrips(int object, const Mesh& mesh, const Polygon2& footprin
   for (const RoofPlane& plane : planes) {
     for (StructureLine& line : MakeFaceLines(object, -1, plane.polygon, plane.normal, search, search, geometry)) {
       line.kind = "roof";
+      // IN_i is the plane's own normal: the mean of the hit normals would lean towards the
+      // neighbouring planes of a hip or valley wherever a strip's samples spill over onto them.
+      line.direction = plane.normal;
       result.lines.push_back(std::move(line));
     }
     for (int t : plane.triangles) (*mask)[t] = 1;

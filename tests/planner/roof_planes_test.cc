@@ -101,5 +101,42 @@ TEST(RoofPlanes, BodyWithTopLooksAtEachRoofPlaneAlongItsNormal) {
   EXPECT_EQ(plan.objects[0]["roof_planes"], 2);
 }
 
+// A hipped roof: four planes meet at a short ridge, so a strip's samples near the hips also hit the
+// neighbouring planes. The camera must still look along the normal of the plane it flies over.
+TEST(RoofPlanes, HippedRoofStripsLookAlongTheirOwnPlaneNormal) {
+  constexpr double kHipSlopeDeg = 30.0;
+  const double t = std::tan(kHipSlopeDeg * M_PI / 180.0), ridge = 8.0 + 10.0 * t;
+  Mesh mesh = testing::EmptyMesh();
+  testing::AddPrism(&mesh, {{0, 0}, {30, 0}, {30, 20}, {0, 20}}, 0.0, 8.0);
+  testing::AddQuad(&mesh, {0, 0, 8}, {30, 0, 8}, {20, 10, ridge}, {10, 10, ridge});    // south
+  testing::AddQuad(&mesh, {30, 20, 8}, {0, 20, 8}, {10, 10, ridge}, {20, 10, ridge});  // north
+  testing::AddTriangle(&mesh, {0, 20, 8}, {0, 0, 8}, {10, 10, ridge});                 // west hip
+  testing::AddTriangle(&mesh, {30, 0, 8}, {30, 20, 8}, {20, 10, ridge});               // east hip
+  const RayCaster caster(mesh);
+  const json objects = json::array({{{"type", "body"},
+                                     {"footprint_m", {{0, 0}, {30, 0}, {30, 20}, {0, 20}}},
+                                     {"z_min_m", 0},
+                                     {"z_max_m", 16},
+                                     {"top", true}}});
+  const Mission mission = testing::WriteMission(testing::MakeTempDir("planner_hipped"), mesh, objects, kGsd);
+  const Plan plan = planner::PlanMission(mission, mesh, caster);
+  const double s = std::sin(kHipSlopeDeg * M_PI / 180.0), c = std::cos(kHipSlopeDeg * M_PI / 180.0);
+  const Eigen::Vector3d normals[] = {{0, -s, c}, {0, s, c}, {-s, 0, c}, {s, 0, c}};
+  int roof = 0;
+  for (const Strip& strip : plan.strips) {
+    if (strip.kind != "roof") continue;
+    for (const Viewpoint& v : strip.viewpoints) {
+      ++roof;
+      const Eigen::Vector3d out = (v.position_m - v.target_m).normalized();
+      double best = -1.0;
+      for (const Eigen::Vector3d& n : normals) best = std::max(best, out.dot(n));
+      EXPECT_GT(best, 0.999) << v.id;
+      EXPECT_NEAR(v.pitch_deg, kHipSlopeDeg - 90.0, 1.0) << v.id;
+    }
+  }
+  EXPECT_GE(roof, 8) << "two lines per plane at least";
+  EXPECT_EQ(plan.objects[0]["roof_planes"], 4);
+}
+
 }  // namespace
 }  // namespace nook
