@@ -8,6 +8,7 @@
 #include "apps/cli_util.h"
 #include "apps/command.h"
 #include "apps/plan_writer.h"
+#include "apps/stages.h"
 #include "core/mission_checks.h"
 #include "core/error.h"
 #include "core/file_util.h"
@@ -46,17 +47,16 @@ Command MakeBaselineCommand() {
             app.add_option("--out", out_dir, "output folder (plan.json and the exports)")->required();
             AddLogOptions(app);
             if (!ParseArguments(app, args)) return 0;
+            const std::filesystem::path out(out_dir);
+            if (kind != "all") {
+              const PlanStageResult result = RunBaselineStage(kind, mission_path, out);
+              std::printf("%s: %s\n", (out / "plan.json").c_str(), result.outcome.path.message.c_str());
+              return result.outcome.exit_code;
+            }
             const Mission mission = LoadMission(mission_path);
             const Mesh mesh = LoadMesh(mission.proxy.path, mission.proxy.LoadOptions());
             CheckMissionOrThrow(mission, mesh);
             const RayCaster caster(mesh);
-            const std::filesystem::path out(out_dir);
-            if (kind != "all") {
-              Plan plan = planner::MakeBaselinePlan(planner::ParseBaselineKind(kind), mission, mesh, caster);
-              const PlanOutcome outcome = FinishPlan(mission, mesh, caster, &plan, out);
-              std::printf("%s: %s\n", (out / "plan.json").c_str(), outcome.path.message.c_str());
-              return outcome.exit_code;
-            }
             std::printf("| plan           | photos | length m  | climb m | alt. chg. | time min | energy Wh | sorties |\n"
                         "|----------------|--------|-----------|---------|-----------|----------|-----------|---------|\n");
             Plan nook_plan = refinement::PlanAndRefine(mission, mesh, caster);

@@ -5,9 +5,9 @@
 
 #include "apps/cli_util.h"
 #include "apps/command.h"
+#include "apps/stages.h"
 #include "core/error.h"
 #include "core/logging.h"
-#include "core/mesh_io.h"
 #include "core/mission.h"
 #include "ortho/ortho.h"
 
@@ -61,18 +61,8 @@ Command MakeOrthoCommand() {
             if (!ParseArguments(app, args)) return 0;
 
             const Mission mission = LoadMission(mission_path);
-            OrthoOptions options = ReadOrthoOptions(mission);  // command-line options override it
+            OrthoOptions options = OrthoOptionsForView(mission, view);  // command-line options override it
             options.out_dir = out_dir;
-            if (!view.empty()) {
-              const OrthoViewSpec chosen = OrthoViewSpec::Parse(view, "--view");
-              // ortho.extent_m belongs to the mission's own view (a DOM's XY box, a facade's u, v):
-              // another kind of view from the command line (nook run's facades) does not take it.
-              if (chosen.kind != options.view.kind && options.extent) {
-                NOOK_LOG(kInfo) << "ortho.extent_m is the mission's view's; --view " << view << " covers its own extent";
-                options.extent.reset();
-              }
-              options.view = chosen;
-            }
             if (gsd != 0) options.gsd_m = gsd;
             if (!dodge.empty()) options.dodge.method = ParseDodgeMethod(dodge, "--dodge");
             if (!extent.empty()) options.extent = ParseExtent(extent);
@@ -84,10 +74,7 @@ Command MakeOrthoCommand() {
             if (scale_bar) options.scale_bar = true;
             if (shading) options.shading = true;
             if (!backend.empty()) options.backend = ParseRenderBackend(backend);
-            options.Validate();  // before loading the proxy
-
-            const Mesh mesh = LoadMesh(mission.proxy.path, mission.proxy.LoadOptions());
-            const OrthoSummary summary = RunOrtho(mission, mesh, options);
+            const OrthoSummary summary = RunOrthoStage(mission, options);
             for (const OrthoImageResult& image : summary.images) {
               std::printf("%s: %d x %d px at %.4g m, block-mean std %.2f -> %.2f -> %s\n", image.name.c_str(),
                           image.width_px, image.height_px, options.gsd_m, image.before.block_mean_std,

@@ -1,26 +1,14 @@
 // nook plan MISSION.json --out DIR: photographic objects -> structure lines -> strip units (paper
 // 3.2-3.4) -> safe, ordered flight path (3.5), written to DIR/plan.json (core/plan.h; the schema is
 // in the README) with the flight-controller exports beside it.
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
 #include "apps/cli_util.h"
 #include "apps/command.h"
-#include "apps/plan_writer.h"
-#include "core/mission_checks.h"
-#include "core/file_util.h"
-#include "core/logging.h"
-#include "core/mesh_io.h"
-#include "core/mission.h"
-#include "core/plan.h"
-#include "core/progress.h"
-#include "core/ray_caster.h"
+#include "apps/stages.h"
 #include "planner/flight_path.h"
 #include "refinement/refine.h"
-#if NOOK_HAVE_ORTHO
-#include "ortho/ortho.h"
-#endif
 
 namespace nook::cli {
 
@@ -41,27 +29,11 @@ Command MakePlanCommand() {
             if (!ParseArguments(app, args)) return 0;
             options.gap_filling.enabled = !no_gap_filling;
 
-            const auto start = std::chrono::steady_clock::now();
-            const Mission mission = LoadMission(mission_path);
-#if NOOK_HAVE_ORTHO
-            // As `nook validate` does: a plan whose later ortho stage would refuse the mission is
-            // not started.
-            ReadOrthoOptions(mission);
-            ReadRunOrthoViews(mission);
-#endif
-            const Mesh mesh = LoadMesh(mission.proxy.path, mission.proxy.LoadOptions());
-            CheckMissionOrThrow(mission, mesh);
-            const RayCaster caster(mesh);
-            Plan plan;
-            {
-              ProgressReporter progress("objects planned", static_cast<int64_t>(mission.objects.size()));
-              plan = refinement::PlanAndRefine(mission, mesh, caster, options, &progress);
-            }
-            const PlanOutcome outcome = FinishPlan(mission, mesh, caster, &plan, out_dir);
-            const planner::PathSummary& path = outcome.path;
+            const PlanStageResult result = RunPlanStage({mission_path, out_dir, options});
+            const Plan& plan = result.plan;
+            const planner::PathSummary& path = result.outcome.path;
             const std::filesystem::path plan_path = std::filesystem::path(out_dir) / "plan.json";
-            const double seconds =
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            const double seconds = result.seconds;
 
             std::printf("%s: %zu objects, %zu strips, %d viewpoints\n", plan_path.c_str(), plan.objects.size(),
                         plan.strips.size(), plan.NumViewpoints());
@@ -75,7 +47,7 @@ Command MakePlanCommand() {
                           object.value("viewpoints", 0), object.value("name", std::string()).c_str());
             }
             if (!path.ok) std::fprintf(stderr, "nook plan: no strip can be flown safely: %s\n", path.message.c_str());
-            return outcome.exit_code;
+            return result.outcome.exit_code;
           }};
 }
 

@@ -4,25 +4,12 @@
 
 #include "apps/cli_util.h"
 #include "apps/command.h"
+#include "apps/stages.h"
 #include "core/error.h"
-#include "core/plan.h"
 #include "renderer/image_set.h"
 
 namespace nook::cli {
 namespace {
-
-void ParseOutputs(const std::string& list, ImageSetOptions* options) {
-  options->color = options->depth = options->normal = options->triangle_id = false;
-  std::stringstream stream(list);
-  std::string item;
-  while (std::getline(stream, item, ',')) {
-    if (item == "color") options->color = true;
-    else if (item == "depth") options->depth = true;
-    else if (item == "normal") options->normal = true;
-    else if (item == "id") options->triangle_id = true;
-    else throw InputError("--outputs: unknown output \"" + item + "\" (color, depth, normal, id)");
-  }
-}
 
 // Named apart from command_evaluate.cc's ParseShard: both compile into one unity source.
 void ParseRenderShard(const std::string& text, int* index, int* count) {
@@ -62,11 +49,9 @@ Command MakeRenderCommand() {
             if (!ParseArguments(app, args)) return 0;
             options.out_dir = out_dir;
             options.render.backend = ParseRenderBackend(backend);
-            ParseOutputs(outputs, &options);
+            ParseImageOutputs(outputs, &options);
             if (!shard.empty()) ParseRenderShard(shard, &options.shard_index, &options.shard_count);
-            options.Validate();
-            const Plan plan = ReadPlan(plan_path);
-            const ImageSetSummary summary = RenderImageSet(plan, options);
+            const ImageSetSummary summary = RunRenderStage({plan_path, options});
             // Images already on disk are reused (resumable runs), not re-rendered.
             std::printf("rendered %d, reused %d already rendered, of %d images (%d x %d) with %s in %.1f s -> %s\n",
                         summary.rendered, summary.skipped, summary.selected, summary.width_px, summary.height_px,

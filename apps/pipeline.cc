@@ -11,6 +11,7 @@
 
 #include "apps/command.h"
 #include "apps/run_report.h"
+#include "apps/stages.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/json_reader.h"
@@ -18,6 +19,7 @@
 #include "core/mission.h"
 #include "core/mission_checks.h"
 #include "core/version.h"
+#include "renderer/backend.h"
 #if NOOK_HAVE_ORTHO
 #include "ortho/ortho.h"
 #endif
@@ -114,24 +116,6 @@ void RemoveChangedOutputs(const std::string& stamp, const std::vector<fs::path>&
   }
 }
 
-const Command* FindCommand(const std::string& name) {
-  for (const Command& command : Commands()) {
-    if (command.name == name) return &command;
-  }
-  return nullptr;
-}
-
-// Runs `nook <args>` in-process; a non-zero exit is an error naming the command line.
-void RunCommandOrThrow(const std::vector<std::string>& args) {
-  const Command* command = FindCommand(args.front());
-  NOOK_CHECK(command) << "command " << args.front() << " not registered";
-  std::string line = "nook";
-  for (const std::string& arg : args) line += " " + arg;
-  NOOK_LOG(kInfo) << line;
-  const int code = command->run(std::vector<std::string>(args.begin() + 1, args.end()));
-  if (code != 0) throw Error(line + " exited with " + std::to_string(code));
-}
-
 // The mission's "run" section (core/mission_checks.h ReadRunSpec, which ParseMission already
 // applied) and what the pipeline needs of its "ortho" section, which belongs to `nook ortho`.
 struct RunSettings {
@@ -160,6 +144,11 @@ std::string MissionWithout(const Mission& mission, const std::vector<std::string
   json copy = mission.raw;
   for (const std::string& key : keys) copy.erase(key);
   return copy.dump();
+}
+
+// One line per stage result at info level (the commands print theirs on stdout).
+void LogStage(const std::string& stage, int count, const std::string& what) {
+  NOOK_LOG(kInfo) << "stage " << stage << ": " << count << " " << what;
 }
 
 struct StageRunner {
@@ -258,40 +247,60 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
   const std::string proxy = FileFingerprint(mission.proxy.path);
   const fs::path plan_json = out / "plan" / "plan.json";
 
-  runner.Run("plan", {}, MissionWithout(mission, {"run", "ortho", "evaluation"}) + proxy, {plan_json},
-             [&] { RunCommandOrThrow({"plan", mission_path, "--out", (out / "plan").string()}); });
+  runner.Run("plan", {}, MissionWithout(mission, {"run", "ortho", "evaluation"}) + proxy, {plan_json}, [&] {
+    const PlanStageResult plan = RunPlanStage({mission.file, out / "plan", {}});
+    LogStage("plan", plan.plan.NumViewpoints(), "viewpoints, " + plan.outcome.path.BriefReport());
+    if (plan.outcome.exit_code != 0) {
+      throw Error("the plan is not flyable (exit " + std::to_string(plan.outcome.exit_code) + "): " +
+                  (plan.outcome.violations.empty() ? plan.outcome.path.message : plan.outcome.violations.front()));
+    }
+  });
 
-  const std::string render_width = options.full_size_previews ? "0" : std::to_string(settings.run.preview_width_px);
-  runner.Run("render", {"plan"}, FileFingerprint(plan_json) + render_width + settings.run.backend + settings.run.outputs,
+  const int render_width = options.full_size_previews ? 0 : settings.run.preview_width_px;
+  runner.Run("render", {"plan"},
+             FileFingerprint(plan_json) + std::to_string(render_width) + settings.run.backend + settings.run.outputs,
              {out / "render"}, [&] {  // every image: a truncated JPEG runs the stage again
-               std::vector<std::string> args = {"render", plan_json.string(), "--out", (out / "render").string(),
-                                                "--backend", settings.run.backend, "--outputs", settings.run.outputs};
-               if (!options.full_size_previews) args.insert(args.end(), {"--width", render_width});
-               RunCommandOrThrow(args);
+               RenderStageOptions render{plan_json, {}};
+               render.images.out_dir = out / "render";
+               render.images.render.backend = ParseRenderBackend(settings.run.backend);
+               render.images.width_px = render_width;
+               ParseImageOutputs(settings.run.outputs, &render.images);
+               const ImageSetSummary summary = RunRenderStage(render);
+               LogStage("render", summary.rendered, "images rendered, " + std::to_string(summary.skipped) + " reused");
              });
 
   runner.Run("evaluate", {"plan"}, FileFingerprint(plan_json) + MissionWithout(mission, {"run", "ortho"}),
-             {out / "evaluation" / "coverage.json"},
-             [&] { RunCommandOrThrow({"evaluate", plan_json.string(), "--out", (out / "evaluation").string()}); });
+             {out / "evaluation" / "coverage.json"}, [&] {
+               EvaluateStageOptions evaluate;
+               evaluate.plan = plan_json;
+               evaluate.out_dir = out / "evaluation";
+               const EvaluateStageResult result = RunEvaluateStage(evaluate);
+               for (const std::string& w : result.warnings) NOOK_LOG(kWarning) << w;
+               LogStage("evaluate", result.views, "views, coverage " + std::to_string(100 * result.target.Fraction()) + " %");
+             });
 
   // The DOM and facades depend on the proxy, its placement and the ortho settings only (and on the
   // GSD, their default pixel size).
   json ortho_inputs = {mission.raw["proxy"], mission.raw.value("ortho", json()), mission.requirements.gsd_m,
                        settings.run.ortho_views};
   runner.Run("ortho", {}, ortho_inputs.dump() + proxy, {out / "ortho"}, [&] {
+#if NOOK_HAVE_ORTHO
     for (const std::string& view : settings.run.ortho_views) {
-      std::vector<std::string> args = {"ortho", mission_path, "--view", view, "--out", (out / "ortho").string()};
+      OrthoOptions ortho = OrthoOptionsForView(mission, view);
+      ortho.out_dir = out / "ortho";
       // Defaults of a run: Wallis dodging, and a DOM/facade pixel of twice the photo GSD (the proxy's
       // textures rarely carry more), with no floor: a 1 mm statue mission gets a 2 mm DOM. The
-      // mission's ortho section overrides both; the sidecars record what was used.
-      if (!settings.ortho_dodge_given) args.insert(args.end(), {"--dodge", "wallis"});
-      if (!settings.ortho_gsd_given) {
-        char gsd[32];
-        std::snprintf(gsd, sizeof gsd, "%.17g", 2 * mission.requirements.gsd_m);
-        args.insert(args.end(), {"--gsd", gsd});
-      }
-      RunCommandOrThrow(args);
+      // mission's ortho section overrides both; the options files record what was used.
+      if (!settings.ortho_dodge_given) ortho.dodge.method = DodgeMethod::kWallis;
+      if (!settings.ortho_gsd_given) ortho.gsd_m = 2 * mission.requirements.gsd_m;
+      const OrthoSummary summary = RunOrthoStage(mission, ortho);
+      // A view with nothing to show (a statue has no facade plane) is the model's, not an error.
+      if (summary.images.empty()) NOOK_LOG(kWarning) << "the " << view << " view has nothing to show: no image written";
+      LogStage("ortho " + view, static_cast<int>(summary.images.size()), "images");
     }
+#else
+    throw Error("this nook was built without the ortho module");
+#endif
   });
 
   if (!options.baselines.empty()) {
@@ -299,16 +308,18 @@ PipelineSummary RunPipeline(const PipelineOptions& options) {
       std::string names;
       for (const std::string& b : options.baselines) names += b + ",";
       return names;
-    }(), {out / "comparison" / "comparison.json"}, [&] {
-      std::vector<std::string> compare = {"compare", (out / "evaluation").string()};
+    }(), {out / "comparison" / "compare.json"}, [&] {
+      std::vector<std::string> compare = {(out / "evaluation").string()};
       for (const std::string& baseline : options.baselines) {
         const fs::path dir = out / ("baseline_" + baseline);
-        RunCommandOrThrow({"baseline", baseline, mission_path, "--out", dir.string()});
-        RunCommandOrThrow({"evaluate", (dir / "plan.json").string(), "--out", (dir / "evaluation").string()});
-        compare.push_back((dir / "evaluation").string());
+        RunBaselineStage(baseline, mission.file, dir);
+        EvaluateStageOptions evaluate;
+        evaluate.plan = dir / "plan.json";
+        evaluate.out_dir = dir / "evaluation";
+        RunEvaluateStage(evaluate);
+        compare.push_back(evaluate.out_dir.string());
       }
-      compare.insert(compare.end(), {"--out", (out / "comparison").string()});
-      RunCommandOrThrow(compare);
+      NOOK_LOG(kInfo) << "comparison:\n" << RunCompareStage(compare, out / "comparison");
     });
   }
 
