@@ -1,36 +1,112 @@
-// nook info MESH: what a proxy model holds (triangles, bounds, area, groups, materials, textures).
+// nook info MODEL|MISSION: what a proxy model holds (triangles, bounds, area, groups, materials,
+// textures); for CityJSON also what was read (city objects, LoD, skipped objects, the CRS and
+// frame, triangles and area per semantic group). Given a mission, its proxy as the mission reads it.
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "apps/cli_util.h"
 #include "apps/command.h"
+#include "core/cityjson.h"
+#include "core/error.h"
 #include "core/mesh_io.h"
+#include "core/mission.h"
 
 namespace nook::cli {
 
+namespace {
+
+void PrintCityJsonReport(const CityJsonReport& report) {
+  std::printf("format: cityjson (CityJSON %s)\n", report.version.c_str());
+  if (report.reference_system.empty()) {
+    std::printf("crs: none (no metadata.referenceSystem)\n");
+  } else {
+    std::printf("crs: %s (metadata.referenceSystem \"%s\")\n", report.crs.empty() ? "unknown" : report.crs.c_str(),
+                report.reference_system.c_str());
+  }
+  std::printf("offset_m: %.3f %.3f %.3f (proxy frame = CRS - offset_m)\n", report.offset_m.x(), report.offset_m.y(),
+              report.offset_m.z());
+  std::printf("city_objects: %d (%d read, %d without surfaces, %d without LoD %s skipped)\n", report.city_objects,
+              report.objects_read, report.objects_without_geometry, report.objects_without_lod,
+              report.lod_requested.empty() ? "-" : report.lod_requested.c_str());
+  std::printf("lod: %s\n", report.lod_requested.empty() ? "the highest of each city object" : report.lod_requested.c_str());
+  for (auto it = report.objects_per_lod.rbegin(); it != report.objects_per_lod.rend(); ++it) {
+    std::printf("  LoD %-28s %d city objects\n", it->first.c_str(), it->second);
+  }
+  std::printf("polygons: %d (%d degenerate skipped, %d holes dropped, %d corners of self-intersecting rings clipped)\n",
+              report.polygons, report.degenerate_polygons, report.holes_dropped, report.forced_clips);
+  std::printf("geometries_skipped: %d (points, lines, templates)\n", report.geometries_skipped);
+  std::printf("semantic_groups: %zu\n", report.per_group.size());
+  for (const auto& [group, surface] : report.per_group) {
+    std::printf("  %-32s %d triangles, %.1f m2\n", group.c_str(), surface.triangles, surface.area_m2);
+  }
+}
+
+}  // namespace
+
 Command MakeInfoCommand() {
-  return {"info", "describe a mesh: triangles, bounds, area, groups, materials, textures",
+  return {"info", "describe a proxy model, or a mission's: triangles, bounds, area, groups, materials, CityJSON contents",
           [](const std::vector<std::string>& args) {
-            CLI::App app("nook info: describe a proxy mesh", "nook info");
-            std::string mesh_path;
+            CLI::App app("nook info: describe a proxy model (or the proxy of a mission file)", "nook info");
+            std::string input;
             std::string up = "z";
             double unit_scale = 1.0;
-            app.add_option("mesh", mesh_path, "mesh file (OBJ, PLY, glTF, FBX, DAE, STL, 3DS, IFC, ...)")->required();
+            std::string lod;
+            std::string format = "auto";
+            app.add_option("model", input,
+                           "model file (OBJ, PLY, glTF, FBX, DAE, STL, 3DS, IFC, CityJSON, ...) or mission JSON file")
+                ->required();
             app.add_option("--up", up, "the file's up axis (y or z)")->check(CLI::IsMember({"y", "z"}));
             app.add_option("--unit-scale", unit_scale, "file units to metres")->check(CLI::PositiveNumber);
+            app.add_option("--format", format, "reader: auto, assimp or cityjson")
+                ->check(CLI::IsMember({"auto", "assimp", "cityjson"}));
+            app.add_option("--lod", lod, "CityJSON: the LoD to read (\"2\", \"2.2\"; default: the highest of each object)");
             AddLogOptions(app);
             if (!ParseArguments(app, args)) return 0;
 
-            const Mesh mesh = LoadMesh(mesh_path, {up[0], unit_scale});
+            std::filesystem::path model = input;
+            MeshLoadOptions options{up[0], unit_scale};
+            options.format = *MeshFormatFromName(format);
+            options.lod = lod;
+            // A .json that is not CityJSON is a mission: describe its proxy as the mission reads it.
+            std::optional<Mission> mission;
+            if (options.format == MeshFormat::kAuto && model.extension() == ".json" && !IsCityJsonFile(model)) {
+              for (const char* flag : {"--up", "--unit-scale", "--lod"}) {
+                if (app.count(flag)) {
+                  throw InputError(std::string(flag) + ": a mission gives its proxy's own keys (proxy.up, proxy.unit_scale, "
+                                   "proxy.lod); the option applies to a model file");
+                }
+              }
+              mission = LoadMission(model);
+              model = mission->proxy.path;
+              options = mission->proxy.LoadOptions();
+              std::printf("mission: %s\n", mission->file.c_str());
+            }
+            const bool cityjson = ResolveMeshFormat(model, options.format) == MeshFormat::kCityJson;
+            CityJsonReport report;
+            const Mesh mesh = cityjson ? LoadCityJson(model, options, &report) : LoadMesh(model, options);
             const MeshStatistics stats = ComputeMeshStatistics(mesh);
             const Eigen::Vector3d size = stats.bounds_max_m - stats.bounds_min_m;
-            std::printf("file: %s\n", mesh_path.c_str());
-            std::printf("up: %s (converted to Z up)  unit_scale: %g\n", up.c_str(), unit_scale);
+            std::printf("file: %s\n", model.c_str());
+            if (mission) {
+              std::printf("proxy.crs: %s  proxy.offset_m: %.3f %.3f %.3f\n", mission->proxy.crs.empty() ? "none" : mission->proxy.crs.c_str(),
+                          mission->proxy.offset_m.x(), mission->proxy.offset_m.y(), mission->proxy.offset_m.z());
+            }
+            if (cityjson) {
+              PrintCityJsonReport(report);
+            } else {
+              std::printf("up: %c (converted to Z up)  unit_scale: %g\n", options.up, options.unit_scale);
+            }
             std::printf("triangles: %d\n", stats.triangles);
             std::printf("vertices: %d (%d unique positions)\n", stats.vertices, stats.unique_positions);
             std::printf("area_m2: %.3f\n", stats.area_m2);
             std::printf("bounds_min_m: %.3f %.3f %.3f\n", stats.bounds_min_m.x(), stats.bounds_min_m.y(), stats.bounds_min_m.z());
             std::printf("bounds_max_m: %.3f %.3f %.3f\n", stats.bounds_max_m.x(), stats.bounds_max_m.y(), stats.bounds_max_m.z());
+            if (cityjson) {
+              const Eigen::Vector3d lo = stats.bounds_min_m + report.offset_m, hi = stats.bounds_max_m + report.offset_m;
+              std::printf("bounds_min_crs: %.3f %.3f %.3f\n", lo.x(), lo.y(), lo.z());
+              std::printf("bounds_max_crs: %.3f %.3f %.3f\n", hi.x(), hi.y(), hi.z());
+            }
             std::printf("size_m: %.3f %.3f %.3f\n", size.x(), size.y(), size.z());
             std::printf("degenerate_triangles: %d\n", stats.degenerate_triangles);
             std::printf("boundary_edges: %d\n", stats.boundary_edges);

@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "core/cityjson.h"
 #include "core/error.h"
 #include "core/limits.h"
 #include "core/logging.h"
@@ -247,7 +248,34 @@ std::vector<Material> ReadMaterials(const aiScene& scene, const fs::path& path, 
 
 }  // namespace
 
+const char* MeshFormatName(MeshFormat format) {
+  switch (format) {
+    case MeshFormat::kAuto: return "auto";
+    case MeshFormat::kAssimp: return "assimp";
+    case MeshFormat::kCityJson: return "cityjson";
+  }
+  return "?";
+}
+
+std::optional<MeshFormat> MeshFormatFromName(const std::string& name) {
+  for (MeshFormat format : {MeshFormat::kAuto, MeshFormat::kAssimp, MeshFormat::kCityJson}) {
+    if (name == MeshFormatName(format)) return format;
+  }
+  return std::nullopt;
+}
+
+MeshFormat ResolveMeshFormat(const fs::path& path, MeshFormat format) {
+  if (format != MeshFormat::kAuto) return format;
+  return IsCityJsonFile(path) ? MeshFormat::kCityJson : MeshFormat::kAssimp;
+}
+
 Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
+  if (ResolveMeshFormat(path, options.format) == MeshFormat::kCityJson) {
+    CityJsonReport report;
+    Mesh mesh = LoadCityJson(path, options, &report);
+    NOOK_LOG(kInfo) << path.filename().string() << ": " << report.BriefReport();
+    return mesh;
+  }
   if (options.up != 'y' && options.up != 'z') {
     throw InputError(path.string() + ": up axis must be 'y' or 'z'");
   }

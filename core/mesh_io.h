@@ -1,11 +1,27 @@
-// Loading proxy models with assimp (OBJ/MTL, PLY, glTF/GLB, FBX, DAE, STL, 3DS, IFC 2x3, ...).
+// Loading proxy models: with assimp (OBJ/MTL, PLY, glTF/GLB, FBX, DAE, STL, 3DS, IFC 2x3, ...) or
+// as CityJSON (core/cityjson.h).
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include "core/mesh.h"
 
 namespace nook {
+
+// proxy.format: which reader reads the file.
+enum class MeshFormat {
+  kAuto,      // CityJSON when IsCityJsonFile (core/cityjson.h), else assimp
+  kAssimp,
+  kCityJson,
+};
+const char* MeshFormatName(MeshFormat format);  // "auto", "assimp", "cityjson"
+// The format of that name; std::nullopt for any other name.
+std::optional<MeshFormat> MeshFormatFromName(const std::string& name);
+// kAuto resolved by the file (throws nook::InputError when it is not a regular file); others as given.
+MeshFormat ResolveMeshFormat(const std::filesystem::path& path, MeshFormat format);
 
 struct MeshLoadOptions {
   char up = 'z';            // the file's up axis: 'z' (kept) or 'y' (rotated to Z up: (x,y,z) -> (x,-z,y))
@@ -17,8 +33,17 @@ struct MeshLoadOptions {
   // textures of any format) must lie in the model's folder or below it unless this is true
   // (proxy.allow_outside_files).
   bool allow_outside_files = false;
+  MeshFormat format = MeshFormat::kAuto;
+  // CityJSON only (core/cityjson.h). The LoD to read ("2", "2.2"); "" = the highest of each city
+  // object.
+  std::string lod;
+  // CityJSON only: the proxy frame's origin in the file's CRS (proxy.offset_m), subtracted in
+  // double; absent: CityJsonHeader::default_offset_m. Other formats are in the proxy frame already.
+  std::optional<Eigen::Vector3d> offset_m;
 };
 
+// Loads a proxy model: a CityJSON file (options.format, ResolveMeshFormat) with LoadCityJson
+// (core/cityjson.h), logging its brief report; any other with assimp, as follows.
 // Loads every triangle of every mesh in the file, applying node transforms, `up` and
 // `unit_scale`. Groups: the name of the node holding each mesh (OBJ `g`/`o`), else the mesh name.
 // Texture paths are resolved against the model's folder (names with spaces kept whole);

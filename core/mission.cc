@@ -1,16 +1,19 @@
 #include "core/mission.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <sstream>
 #include <fstream>
 
+#include "core/cityjson.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/georeference.h"
 #include "core/json_file.h"
 #include "core/json_reader.h"
 #include "core/limits.h"
+#include "core/logging.h"
 #include "core/mission_checks.h"
 #include "core/pose.h"
 
@@ -238,8 +241,62 @@ PhotographicObjectSpec ReadObject(const JsonReader& object, int index) {
   return spec;
 }
 
+// Whether the mission's CRS `mission` agrees with the CityJSON file's `file` (both "EPSG:N..."):
+// the same, or a compound CRS that adds heights to the file's ("EPSG:2056+5728" for "EPSG:2056").
+// A CRS given as a PROJ string or WKT cannot be compared without PROJ and is taken as it is.
+bool SameCrs(const std::string& mission, const std::string& file) {
+  std::string upper = mission;
+  for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  if (upper.rfind("EPSG:", 0) != 0) return true;
+  return upper == file || upper.rfind(file + "+", 0) == 0;
+}
+
+// A CityJSON proxy's keys: its LoD, no up axis or unit scale (Z up, CRS units), and its
+// georeference from the file where the mission gives none.
+void ReadCityJsonProxy(const JsonReader& proxy, ProxySpec* spec) {
+  for (const char* key : {"up", "unit_scale"}) {
+    if (proxy.Has(key)) {
+      proxy.FailAt(key, "does not apply to a CityJSON proxy (Z up, in its CRS's units): leave it out");
+    }
+  }
+  if (proxy.Has("lod")) {
+    const nlohmann::json& value = proxy.value()["lod"];
+    std::string lod;
+    if (value.is_string()) {
+      lod = value.get<std::string>();
+    } else if (value.is_number_integer()) {
+      lod = std::to_string(value.get<long long>());
+    } else if (value.is_number_float()) {
+      std::ostringstream text;
+      text << value.get<double>();
+      lod = text.str();
+    }
+    if (!IsLodName(lod)) {
+      proxy.FailAt("lod", "= " + ShortJson(value) + ": must be a LoD such as \"2\" or \"2.2\" (0 to 3, one refinement digit)");
+    }
+    spec->lod = lod;
+  }
+  CityJsonHeader header;
+  try {
+    header = ReadCityJsonHeader(spec->path);
+  } catch (const InputError& error) {
+    proxy.FailAt("path", error.what());
+  }
+  if (!header.reference_system.empty() && header.crs.empty()) {
+    NOOK_LOG(kWarning) << spec->path.filename().string() << ": metadata.referenceSystem \"" << header.reference_system
+                       << "\" names no EPSG code; set proxy.crs for geo-referenced exports";
+  }
+  if (!proxy.Has("crs")) {
+    spec->crs = header.crs;
+  } else if (!header.crs.empty() && !SameCrs(spec->crs, header.crs)) {
+    proxy.FailAt("crs", "= \"" + spec->crs + "\": the CityJSON file is in " + header.crs + " (metadata.referenceSystem \"" +
+                            header.reference_system + "\"); leave proxy.crs out or give " + header.crs);
+  }
+  if (!proxy.Has("offset_m")) spec->offset_m = header.default_offset_m;
+}
+
 ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
-  proxy.ExpectOnlyKeys({"path", "up", "unit_scale", "offset_m", "crs", "allow_outside_files"});
+  proxy.ExpectOnlyKeys({"path", "format", "lod", "up", "unit_scale", "offset_m", "crs", "allow_outside_files"});
   ProxySpec spec;
   const std::string relative = proxy.String("path");
   if (relative.empty()) proxy.FailAt("path", "must not be empty");
@@ -252,6 +309,14 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
     proxy.FailAt("path", error.what());
   }
   if (!std::ifstream(spec.path)) proxy.FailAt("path", "mesh file cannot be read: " + spec.path.string());
+  const std::string format = proxy.String("format", "auto");
+  const std::optional<MeshFormat> requested = MeshFormatFromName(format);
+  if (!requested) proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\" or \"cityjson\"");
+  try {
+    spec.format = ResolveMeshFormat(spec.path, *requested);
+  } catch (const InputError& error) {
+    proxy.FailAt("path", error.what());
+  }
   const std::string up = proxy.String("up", "z");
   if (up != "z" && up != "y") proxy.FailAt("up", "= \"" + up + "\": must be \"z\" or \"y\"");
   spec.up = up[0];
@@ -265,6 +330,12 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
   spec.allow_outside_files = proxy.Bool("allow_outside_files", false);
   if (proxy.Has("offset_m")) spec.offset_m = proxy.Vector3("offset_m");
   spec.crs = proxy.String("crs", "");
+  if (spec.format == MeshFormat::kCityJson) {
+    ReadCityJsonProxy(proxy, &spec);
+  } else if (proxy.Has("lod")) {
+    proxy.FailAt("lod", "applies to CityJSON proxies; " + spec.path.filename().string() + " is read by assimp" +
+                            (format == "auto" ? " (proxy.format \"auto\": not a .city.json, nor .json of \"type\": \"CityJSON\")" : ""));
+  }
   return spec;
 }
 

@@ -21,10 +21,19 @@ namespace nook {
 
 struct ProxySpec {
   std::filesystem::path path;  // absolute (resolved against the mission file's folder)
+  // The reader (proxy.format); LoadMission resolves "auto", so a mission's proxy is kAssimp or
+  // kCityJson.
+  MeshFormat format = MeshFormat::kAuto;
+  std::string lod;             // CityJSON: the LoD read ("2.2"); "" = the highest of each city object
   char up = 'z';               // 'z' or 'y': the file's up axis
   double unit_scale = 1.0;     // file units -> metres
-  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();  // proxy frame origin in the CRS
-  std::string crs;             // e.g. "EPSG:32650"; empty when the proxy is not geo-referenced
+  // Proxy frame origin in the CRS: point in CRS = point in proxy frame + offset_m. For CityJSON,
+  // whose vertices are CRS coordinates, LoadMission fills it from the file when the mission
+  // gives none (CityJsonHeader::default_offset_m), so every stage and export uses one frame.
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
+  // e.g. "EPSG:32650"; empty when the proxy is not geo-referenced. For CityJSON, LoadMission
+  // takes it from metadata.referenceSystem when the mission gives none.
+  std::string crs;
   // Textures, MTL libraries and glTF buffers outside the model's folder are refused unless this
   // is true (proxy.allow_outside_files): a model must not read /etc/passwd as vertex data.
   bool allow_outside_files = false;
@@ -34,6 +43,9 @@ struct ProxySpec {
     options.up = up;
     options.unit_scale = unit_scale;
     options.allow_outside_files = allow_outside_files;
+    options.format = format;
+    options.lod = lod;
+    options.offset_m = offset_m;
     return options;
   }
 };

@@ -96,6 +96,11 @@ ordered_json PlanToJson(const Plan& plan) {
                               {"offset_m", Vec(plan.proxy.offset_m)},
                               {"crs", plan.proxy.crs}};
   if (plan.proxy.allow_outside_files) out["proxy"]["allow_outside_files"] = true;
+  // Only for CityJSON, so plans of other proxies read as before.
+  if (plan.proxy.format == MeshFormat::kCityJson) {
+    out["proxy"]["format"] = MeshFormatName(plan.proxy.format);
+    if (!plan.proxy.lod.empty()) out["proxy"]["lod"] = plan.proxy.lod;
+  }
   out["camera"] = CameraToJson(plan.camera);
   const Requirements& r = plan.requirements;
   out["requirements"] = ordered_json{{"gsd_m", r.gsd_m}, {"side_overlap", r.side_overlap},
@@ -161,6 +166,11 @@ Plan PlanFromJson(const json& document, const std::string& source) {
   if (proxy.Has("offset_m")) plan.proxy.offset_m = proxy.Vector3("offset_m");
   plan.proxy.crs = proxy.String("crs", "");
   plan.proxy.allow_outside_files = proxy.Bool("allow_outside_files", false);
+  const std::string format = proxy.String("format", "auto");
+  const std::optional<MeshFormat> read_format = MeshFormatFromName(format);
+  if (!read_format) proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\" or \"cityjson\"");
+  plan.proxy.format = *read_format;
+  plan.proxy.lod = proxy.String("lod", "");
   plan.camera = CameraFromJson(root.Child("camera"));
   const JsonReader requirements = root.Child("requirements");
   plan.requirements.gsd_m = requirements.Positive("gsd_m");

@@ -170,6 +170,45 @@ TEST_F(HostileMeshTest, PolygonWithTooManyCorners) {
   ExpectMeshRefused("poly.obj", {"poly.obj:100001: a face of 100000 corners; at most 1000"});
 }
 
+// A CityJSON model of one MultiSurface `boundaries` over `vertices` (issue #17).
+json CityJson(const json& boundaries, const json& vertices) {
+  return {{"type", "CityJSON"},
+          {"version", "2.0"},
+          {"transform", {{"scale", {0.001, 0.001, 0.001}}, {"translate", {0, 0, 0}}}},
+          {"vertices", vertices},
+          {"CityObjects", {{"b", {{"type", "Building"}, {"geometry", {{{"type", "MultiSurface"}, {"lod", "2"}, {"boundaries", boundaries}}}}}}}}};
+}
+
+TEST_F(HostileMeshTest, CityJsonIndicesNestingAndPolygons) {
+  const json triangle = {{0, 0, 0}, {10000, 0, 0}, {0, 10000, 0}};
+  WriteText(dir_ / "index.city.json", CityJson({{{0, 1, 99}}}, triangle).dump());
+  ExpectMeshRefused("index.city.json", {"index.city.json: CityObjects[\"b\"].geometry[0].boundaries[0][0][2]: vertex index "
+                                        "99 out of range (3 vertices)"});
+  // A ring where an index belongs, and a number where a ring does (boundaries nested for another type).
+  WriteText(dir_ / "nesting.city.json", CityJson({{{{0, 1, 2}}}}, triangle).dump());
+  ExpectMeshRefused("nesting.city.json", {"nesting.city.json: CityObjects[\"b\"].geometry[0].boundaries[0][0][0] = [0,1,2]: "
+                                          "must be a vertex index (an integer >= 0)"});
+  WriteText(dir_ / "flat.city.json", CityJson({0, 1, 2}, triangle).dump());
+  ExpectMeshRefused("flat.city.json", {"flat.city.json: CityObjects[\"b\"].geometry[0].boundaries[0]: must be an array"});
+  // 100,000 corners: ear clipping is quadratic.
+  json ring = json::array(), circle = json::array();
+  for (int i = 0; i < 100000; ++i) {
+    ring.push_back(i);
+    circle.push_back({std::lround(1e6 * std::cos(i * 6.283185 / 100000)), std::lround(1e6 * std::sin(i * 6.283185 / 100000)), 0});
+  }
+  WriteText(dir_ / "corners.city.json", CityJson(json::array({json::array({ring})}), circle).dump());
+  ExpectMeshRefused("corners.city.json", {"corners.city.json: CityObjects[\"b\"].geometry[0].boundaries[0]: a polygon of "
+                                          "100000+ corners; at most 1000"});
+  // Coordinates beyond the CRS limit; JSON nested 100,000 deep (a recursive reader's stack).
+  WriteText(dir_ / "far.city.json", CityJson({{{0, 1, 2}}}, {{0, 0, 0}, {1e15, 0, 0}, {0, 1, 0}}).dump());
+  ExpectMeshRefused("far.city.json", {"far.city.json: vertices[1] = [1e+15,0,0]: beyond +-1e8 m after the transform"});
+  WriteText(dir_ / "deep.city.json", "{\"type\": \"CityJSON\", \"x\": " + std::string(100000, '[') + std::string(100000, ']') + "}");
+  ExpectMeshRefused("deep.city.json", {"deep.city.json:1:", "invalid JSON: nested deeper than 256 levels"});
+  // Nothing to read: every polygon degenerate.
+  WriteText(dir_ / "empty.city.json", CityJson({{{0, 1, 1}}}, triangle).dump());
+  ExpectMeshRefused("empty.city.json", {"empty.city.json: no city object has surfaces", "1 degenerate polygons skipped"});
+}
+
 TEST_F(HostileMeshTest, MaterialLibraryThatIsNotARegularFile) {
   // "mtllib /dev/zero" read 4.1 GB and exited 0.
   WriteText(dir_ / "zero.obj", std::string("mtllib /dev/zero\n") + kTriangle);
