@@ -7,6 +7,7 @@ endif()
 file(GLOB NOOK_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/command*.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/cli_util.cc ${CMAKE_CURRENT_SOURCE_DIR}/pipeline.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/plan_writer.cc ${CMAKE_CURRENT_SOURCE_DIR}/stages.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/job_array.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/run_report.cc)
 add_library(nook_cli STATIC ${NOOK_CLI_SOURCES})
 target_include_directories(nook_cli PUBLIC ${PROJECT_SOURCE_DIR})

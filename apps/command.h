@@ -40,5 +40,6 @@ Command MakeOrthoCommand();
 Command MakeTourCommand();
 Command MakeBaselineCommand();
 Command MakeCheckCommand();
+Command MakeSubmitCommand();
 
 }  // namespace nook::cli

@@ -18,7 +18,7 @@ const std::vector<Command>& Commands() {
       MakeCheckCommand(),
       MakeBaselineCommand(), MakeTourCommand(),   MakeRenderCommand(),   MakeEvaluateCommand(),
       MakeCompareCommand(),  MakeOrthoCommand(),  MakeRunCommand(),      MakeDemoCommand(),
-      MakeVersionCommand(),
+      MakeSubmitCommand(),   MakeVersionCommand(),
   };
   return commands;
 }

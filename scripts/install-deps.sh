@@ -18,6 +18,7 @@ packages=(
   colmap                           # tests: colmap model_converter reads our text model (CPU only)
   unzip zlib1g-dev                 # tests unzip the DJI KMZ; zlib compresses the report PNGs
   clang libclang-rt-14-dev lld     # scripts/sanitize.sh, scripts/fuzz.sh: ASan, UBSan, libFuzzer runtimes
+  slurmctld slurmd slurm-client munge   # apps/slurm_array: nook submit slurm on a single-node cluster
 )
 
 SUDO=""
