@@ -81,6 +81,7 @@ ordered_json PlanningOptionsJson(const refinement::PlanningOptions& o) {
             {"max_added_fraction", g.max_added_fraction},
             {"min_gain_m2", g.min_gain_m2},
             {"min_gain_fraction", g.min_gain_fraction},
+            {"min_gain_footprint_fraction", g.min_gain_footprint_fraction},
             {"safety_margin_m", g.safety_margin_m}}},
           {"strips", {{"search_fraction", o.strips.search_fraction}}}};
 }

@@ -129,7 +129,14 @@ class GapFiller {
     // have a budget of their own, of the same size.
     const int per_kind = std::max(24, static_cast<int>(options_.max_added_fraction * plan_->NumViewpoints()));
     std::array<int, 2> budget = {per_kind, per_kind};  // by Upward()
-    const double min_gain = std::max(options_.min_gain_m2, options_.min_gain_fraction * report.target_area_m2);
+    // A shot must add a share of the target, but never more than a share of its own footprint:
+    // at district scale 2e-4 of the target is a hundred square metres, far more than the patch a
+    // single missed wall leaves.
+    const double gsd = plan_->requirements.gsd_m;
+    const double footprint_m2 = plan_->camera.width_px * gsd * plan_->camera.height_px * gsd;
+    const double min_gain =
+        std::max(options_.min_gain_m2, std::min(options_.min_gain_fraction * report.target_area_m2,
+                                                options_.min_gain_footprint_fraction * footprint_m2));
 
     for (int round = 0; round < options_.max_rounds && (budget[0] > 0 || budget[1] > 0); ++round) {
       InitialiseState(current, log);
@@ -553,7 +560,8 @@ void GapFillingOptions::Check() const {
   for (double tilt : tilts_deg) require(tilt >= 0 && tilt < 80, "tilts_deg must be in [0, 80)");
   require(directions_per_tilt > 0, "directions_per_tilt must be > 0");
   require(max_added_fraction >= 0, "max_added_fraction must be >= 0");
-  require(min_gain_m2 >= 0 && min_gain_fraction >= 0, "min_gain_m2 and min_gain_fraction must be >= 0");
+  require(min_gain_m2 >= 0 && min_gain_fraction >= 0 && min_gain_footprint_fraction >= 0,
+          "min_gain_m2, min_gain_fraction and min_gain_footprint_fraction must be >= 0");
 }
 
 GapFillingReport FillCoverageGaps(const Mission& mission, const Mesh& mesh, const RayCaster& caster,

@@ -40,10 +40,12 @@ struct GapFillingOptions {
   // 24): gap filling must not turn a structured flight into a cloud of single shots. Upward shots
   // (pitch > 0, for undersides no strip looks at) have a budget of their own of the same size.
   double max_added_fraction = 1.0;
-  // A candidate is taken only when it adds at least this much covered area (m^2, or this
-  // fraction of the target area when larger).
+  // A candidate is taken only when it adds at least this much covered area: min_gain_m2, or
+  // min_gain_fraction of the target area when larger, capped at min_gain_footprint_fraction of a
+  // photo's footprint at the GSD (so that a district's size does not price single walls out).
   double min_gain_m2 = 0.05;
   double min_gain_fraction = 2e-4;
+  double min_gain_footprint_fraction = 0.002;
   double safety_margin_m = 0.2;  // on top of min_clearance_m
   void Check() const;  // throws nook::InputError naming the option
 };
