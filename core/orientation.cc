@@ -1,5 +1,7 @@
 #include "core/orientation.h"
 
+#include "core/terrain.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -46,10 +48,14 @@ OrientationReport OrientFacesOutward(Mesh* mesh, const RayCaster& caster) {
   };
   const int n = mesh->NumTriangles();
   std::vector<uint8_t> flip(n, 0);
+  // The ground keeps its winding: it is open on both sides at its edges, and where a slope runs
+  // through a building's footprint (the floor of a sloping courtyard's arcade, under its wings)
+  // every sample of a ground face can be closed above while rays escape under the ground.
+  const Terrain terrain = DetectTerrain(*mesh);
   tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& range) {
     for (int t = range.begin(); t != range.end(); ++t) {
       const Eigen::Vector3d normal = mesh->FaceNormal(t);
-      if (normal.isZero()) continue;
+      if (normal.isZero() || terrain.mask[t]) continue;
       Eigen::Vector3d a, b, c;
       mesh->TriangleCorners(t, &a, &b, &c);
       // The centroid and a point towards each corner: a face partly inside another still shows.

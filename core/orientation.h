@@ -7,7 +7,9 @@
 // A face is turned round when no point of its front side is open to the outside while its back
 // side is: from a few points on the face, rays over the hemisphere of each side (a Fibonacci
 // sphere) either all hit the model or some escape. Faces open on both sides (a free-standing
-// wall, the ground) and faces closed on both sides (inside a solid) keep their winding.
+// wall, the ground) and faces closed on both sides (inside a solid) keep their winding, and so
+// does the terrain (core/terrain.h): where a slope runs through a building, rays from under the
+// ground escape below it while the face's samples above are closed.
 #pragma once
 
 #include <vector>

@@ -61,9 +61,16 @@ void AddDirection(ElementState* state, const Eigen::Vector3f& direction) {
   if (state->count < kMaxDirections) state->directions[state->count++] = direction;
 }
 
+// Alternative aims of a patch closer than this to its first are not tried.
+constexpr double kMinAimSpacingM = 1.0;
+
 struct Patch {
   int object = -1;               // the object whose target holds the seed element
   Eigen::Vector3d aim_m;         // an element centre of the patch near its area centre
+  // aim_m first, then the patch's two ends along its horizontal tangent: where something stands
+  // in front of the patch (the piers of an arcade before its back wall) the centre may be hidden
+  // from every safe spot while its ends are not.
+  std::vector<Eigen::Vector3d> aims_m;
   Eigen::Vector3d normal;        // area-weighted mean normal (unit)
   double area_m2 = 0.0;          // of its open elements
 };
@@ -307,6 +314,16 @@ class GapFiller {
           patch.aim_m = state_[i].position.cast<double>() + model_.local_origin_m;
         }
       }
+      patch.aims_m = {patch.aim_m};
+      Eigen::Vector3d t1, t2;
+      Tangents(patch.normal, &t1, &t2);
+      const auto [lowest, highest] = std::minmax_element(members.begin(), members.end(), [&](uint32_t a, uint32_t b) {
+        return state_[a].position.cast<double>().dot(t1) < state_[b].position.cast<double>().dot(t1);
+      });
+      for (uint32_t end : {*lowest, *highest}) {
+        const Eigen::Vector3d aim = state_[end].position.cast<double>() + model_.local_origin_m;
+        if ((aim - patch.aim_m).norm() > kMinAimSpacingM) patch.aims_m.push_back(aim);
+      }
       patches.push_back(patch);
     }
     return patches;
@@ -327,103 +344,110 @@ class GapFiller {
       auto fail = [&failures](UnreachableReason reason) { ++failures[static_cast<int>(reason)]; };
       Eigen::Vector3d t1, t2;
       Tangents(patch.normal, &t1, &t2);
-      for (double tilt_deg : options_.tilts_deg) {
-        const double tilt = DegToRad(tilt_deg);
-        const int turns = tilt_deg == 0.0 ? 1 : options_.directions_per_tilt;
-        // A tilted view stretches a pixel's footprint by up to 1 / cos tilt across the tilt: stand
-        // nearer by that factor (so even the coarser direction keeps the GSD), with a little
-        // margin for off-axis pixels.
-        const double distance = 0.95 * d * std::cos(tilt);
-        for (int k = 0; k < turns; ++k) {
-          const double turn = 2.0 * kPi * k / turns;
-          Eigen::Vector3d direction =
-              (std::cos(tilt) * patch.normal + std::sin(tilt) * (std::cos(turn) * t1 + std::sin(turn) * t2)).normalized();
-          // A view from under the ground (a wall's base seen from below) is taken from the mirror
-          // direction above instead (t1 is horizontal, so flipping t2 mirrors the height).
-          const double lowest_z = ground_.HeightAt((patch.aim_m + direction * distance).head<2>()) +
-                                  safety_.min_agl_m() + options_.safety_margin_m;
-          if ((patch.aim_m + direction * distance).z() < lowest_z) {
-            direction = (std::cos(tilt) * patch.normal + std::sin(tilt) * (std::cos(turn) * t1 - std::sin(turn) * t2))
-                            .normalized();
-          }
-          // An underside (an eave's soffit, a balcony, an arcade's ceiling) needs the camera to
-          // look up, at most as far as the gimbal goes: the direction comes down to that pitch,
-          // keeping its azimuth, while the incidence stays within the evaluation's limit; the
-          // stand-off shrinks with the incidence as for a tilt. A low eave leaves no room under
-          // it for the steepest view (the clearance above the ground), so shallower ones follow.
-          std::vector<std::pair<Eigen::Vector3d, double>> views;  // direction, stand-off
-          const double steepest = pitch_max - kGimbalMarginDeg;
-          if (-direction.z() > std::sin(DegToRad(steepest))) {
-            const Eigen::Vector2d horizontal = direction.head<2>();
-            if (horizontal.norm() < 1e-6) {  // straight below: the tilted cones give the azimuths
-              fail(UnreachableReason::kGimbalRange);
-              continue;
+      for (const Eigen::Vector3d& aim_m : patch.aims_m) {
+        if (candidates.size() > candidates_before) break;  // an aim that yields is enough
+        for (double tilt_deg : options_.tilts_deg) {
+          const double tilt = DegToRad(tilt_deg);
+          const int turns = tilt_deg == 0.0 ? 1 : options_.directions_per_tilt;
+          // A tilted view stretches a pixel's footprint by up to 1 / cos tilt across the tilt: stand
+          // nearer by that factor (so even the coarser direction keeps the GSD), with a little
+          // margin for off-axis pixels.
+          const double distance = 0.95 * d * std::cos(tilt);
+          for (int k = 0; k < turns; ++k) {
+            const double turn = 2.0 * kPi * k / turns;
+            Eigen::Vector3d direction =
+                (std::cos(tilt) * patch.normal + std::sin(tilt) * (std::cos(turn) * t1 + std::sin(turn) * t2)).normalized();
+            // A view from under the ground (a wall's base seen from below) is taken from the mirror
+            // direction above instead (t1 is horizontal, so flipping t2 mirrors the height).
+            const double lowest_z = ground_.HeightAt((aim_m + direction * distance).head<2>()) +
+                                    safety_.min_agl_m() + options_.safety_margin_m;
+            if ((aim_m + direction * distance).z() < lowest_z) {
+              direction = (std::cos(tilt) * patch.normal + std::sin(tilt) * (std::cos(turn) * t1 - std::sin(turn) * t2))
+                              .normalized();
             }
-            for (double pitch_deg : {steepest, steepest / 2, std::min(steepest, 5.0)}) {
-              const double pitch = DegToRad(pitch_deg);
-              Eigen::Vector3d lowered;
-              lowered << std::cos(pitch) * horizontal.normalized(), -std::sin(pitch);
-              const double incidence = std::acos(std::clamp(lowered.dot(patch.normal), -1.0, 1.0));
-              if (incidence <= DegToRad(max_incidence_deg - kGimbalMarginDeg)) {
-                views.push_back({lowered, 0.95 * d * std::cos(incidence)});
-              }
-            }
-            if (views.empty()) {
-              fail(UnreachableReason::kGimbalRange);
-              continue;
-            }
-          } else {
-            views.push_back({direction, distance});
-          }
-          for (const auto& [view_direction, view_distance] : views) {
-            const size_t candidates_of_direction = candidates.size();
-            // Nearer stand-offs where the view is blocked (a street canyon: the facing building),
-            // down to the free distance along the direction less the clearance.
-            const RayHit blocker =
-                caster_.Intersect({patch.aim_m + view_direction * 0.02, view_direction, 0.0, view_distance});
-            const double free_range = blocker.hit ? blocker.t - clearance - options_.safety_margin_m - 0.1 : view_distance;
-            for (double factor : {1.0, 0.75, 0.55, 0.0}) {
-              const double range = factor > 0 ? view_distance * factor : std::min(free_range, 0.55 * view_distance);
-              if (factor == 0.0 && !(free_range < 0.55 * view_distance)) break;
-              if (range < 1.05 * clearance) {
-                fail(UnreachableReason::kNoRoom);
-                break;
-              }
-              Viewpoint v;
-              v.position_m = patch.aim_m + view_direction * range;
-              // Still too low (the base of a wall seen head-on): up to the minimum height above the
-              // ground, looking down a little; the distance, and so the GSD, hardly changes.
-              const double low = safety_.min_agl_m() + options_.safety_margin_m - ground_.HeightAboveGround(v.position_m);
-              if (low > 0) v.position_m.z() += low;
-              AimAt(&v, patch.aim_m);
-              v.target_m = patch.aim_m;
-              if (v.pitch_deg < pitch_min || v.pitch_deg > pitch_max) {
+            // An underside (an eave's soffit, a balcony, an arcade's ceiling) needs the camera to
+            // look up, at most as far as the gimbal goes: the direction comes down to that pitch,
+            // keeping its azimuth, while the incidence stays within the evaluation's limit; the
+            // stand-off shrinks with the incidence as for a tilt. A low eave leaves no room under
+            // it for the steepest view (the clearance above the ground), so shallower ones follow.
+            std::vector<std::pair<Eigen::Vector3d, double>> views;  // direction, stand-off
+            const double steepest = pitch_max - kGimbalMarginDeg;
+            if (-direction.z() > std::sin(DegToRad(steepest))) {
+              const Eigen::Vector2d horizontal = direction.head<2>();
+              if (horizontal.norm() < 1e-6) {  // straight below: the tilted cones give the azimuths
                 fail(UnreachableReason::kGimbalRange);
+                continue;
+              }
+              for (double pitch_deg : {steepest, steepest / 2, std::min(steepest, 5.0)}) {
+                const double pitch = DegToRad(pitch_deg);
+                Eigen::Vector3d lowered;
+                lowered << std::cos(pitch) * horizontal.normalized(), -std::sin(pitch);
+                const double incidence = std::acos(std::clamp(lowered.dot(patch.normal), -1.0, 1.0));
+                if (incidence <= DegToRad(max_incidence_deg - kGimbalMarginDeg)) {
+                  views.push_back({lowered, 0.95 * d * std::cos(incidence)});
+                }
+              }
+              if (views.empty()) {
+                fail(UnreachableReason::kGimbalRange);
+                continue;
+              }
+            } else {
+              views.push_back({direction, distance});
+            }
+            for (const auto& [view_direction, view_distance] : views) {
+              const size_t candidates_of_direction = candidates.size();
+              // Nearer stand-offs where the view is blocked (a street canyon: the facing building),
+              // down to the free distance along the direction less the clearance.
+              const RayHit blocker =
+                  caster_.Intersect({aim_m + view_direction * 0.02, view_direction, 0.0, view_distance});
+              const double free_range =
+                  blocker.hit ? blocker.t - clearance - options_.safety_margin_m - 0.1 : view_distance;
+              for (double factor : {1.0, 0.75, 0.55, 0.0}) {
+                const double range = factor > 0 ? view_distance * factor : std::min(free_range, 0.55 * view_distance);
+                if (factor == 0.0 && !(free_range < 0.55 * view_distance)) break;
+                if (range < 1.05 * clearance) {
+                  fail(UnreachableReason::kNoRoom);
+                  break;
+                }
+                Viewpoint v;
+                v.position_m = aim_m + view_direction * range;
+                // Still too low (the base of a wall seen head-on): up to the minimum height above the
+                // ground, looking down a little; the distance, and so the GSD, hardly changes. Where
+                // the ground is part of the proxy its clearance counts too, and on a slope its
+                // nearest point is not straight below: up by what the clearance still lacks.
+                const double low = safety_.min_agl_m() + options_.safety_margin_m - ground_.HeightAboveGround(v.position_m);
+              if (low > 0) v.position_m.z() += low;
+              AimAt(&v, aim_m);
+                v.target_m = aim_m;
+                if (v.pitch_deg < pitch_min || v.pitch_deg > pitch_max) {
+                  fail(UnreachableReason::kGimbalRange);
+                  break;
+                }
+                if (!safety_.PointSafe(v.position_m, options_.safety_margin_m)) {
+                  fail(UnreachableReason::kInsideClearance);
+                  continue;
+                }
+                const Eigen::Vector3d sight = v.position_m - aim_m;
+                const double sight_range = sight.norm();
+                const Eigen::Vector3d sight_direction = sight / sight_range;
+                const double lead = 0.02;
+                if (caster_.Occluded(
+                        {aim_m + sight_direction * lead, sight_direction, 0.0, sight_range - lead - 1e-3})) {
+                  fail(UnreachableReason::kOccluded);
+                  continue;
+                }
+                Candidate candidate;
+                candidate.viewpoint = v;
+                candidate.position_local = Local(v.position_m);
+                candidate.object = patch.object;
+                candidates.push_back(std::move(candidate));
                 break;
               }
-              if (!safety_.PointSafe(v.position_m, options_.safety_margin_m)) {
-                fail(UnreachableReason::kInsideClearance);
-                continue;
-              }
-              const Eigen::Vector3d sight = v.position_m - patch.aim_m;
-              const double sight_range = sight.norm();
-              const Eigen::Vector3d sight_direction = sight / sight_range;
-              const double lead = 0.02;
-              if (caster_.Occluded({patch.aim_m + sight_direction * lead, sight_direction, 0.0, sight_range - lead - 1e-3})) {
-                fail(UnreachableReason::kOccluded);
-                continue;
-              }
-              Candidate candidate;
-              candidate.viewpoint = v;
-              candidate.position_local = Local(v.position_m);
-              candidate.object = patch.object;
-              candidates.push_back(std::move(candidate));
-              break;
+              if (candidates.size() > candidates_of_direction) break;
             }
-            if (candidates.size() > candidates_of_direction) break;
           }
         }
-      }
+      }  // aims
       if (candidates.size() == candidates_before) {
         UnreachablePatch unreachable;
         unreachable.aim_m = patch.aim_m;

@@ -1,6 +1,6 @@
 // The generalisation suite, reduced for CI (the full 40 instances are a benchmark:
 // bench/generalisation_suite.sh, docs/generalisation.md): one instance of each family of
-// `nook asset suite` (seed 1), four of them on sloping ground, each planned with `auto` and
+// `nook asset suite` (seed 1), five of them on sloping ground, each planned with `auto` and
 // with its hand-written objects through the CLI. Every plan must pass `nook check`, the
 // independent preflight (clearance, crossings, inside, AGL, battery), which shares no code with
 // the planner's safety rules, and cover 95 % of its target at the GSD (`nook evaluate`); what gap
@@ -69,7 +69,10 @@ TEST_P(Generalisation, PlansCoverAndPassThePreflight) {
 INSTANTIATE_TEST_SUITE_P(OneOfEachFamily, Generalisation,
                          ::testing::Values("00_tiered_tower", "10_gabled_house", "02_domed_drum", "12_bell_tower",
                                            "04_stepped_terrace", "14_gate_wall", "06_hipped_house",
-                                           "16_open_belfry", "08_arcaded_courtyard"));
+                                           "16_open_belfry", "08_arcaded_courtyard",
+                                           // On a slope: the ground runs through the wings and
+                                           // buries the feet of the court's walls.
+                                           "17_arcaded_courtyard"));
 
 }  // namespace
 }  // namespace nook

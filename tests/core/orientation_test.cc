@@ -53,6 +53,43 @@ TEST(OrientFacesOutward, KeepsOpenAndEnclosedFacesAsTheyAre) {
   EXPECT_EQ(mesh.triangles, before);
 }
 
+// A sloping ground that runs through a building open at the bottom (walls and roof, as city
+// models and the generalisation suite build them): the ground cell inside is closed above (the
+// building) while rays from under it escape below the walls. It is terrain and keeps facing up.
+TEST(OrientFacesOutward, GroundThroughABuildingKeepsFacingUp) {
+  Mesh mesh = testing::EmptyBoxMesh();
+  auto add = [&mesh](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+    const int first = mesh.NumVertices();
+    for (const Eigen::Vector3d& p : {a, b, c}) mesh.positions.push_back((p - mesh.origin_m).cast<float>());
+    mesh.triangles.emplace_back(first, first + 1, first + 2);
+    mesh.triangle_material.push_back(0);
+    mesh.triangle_group.push_back(0);
+    return mesh.NumTriangles() - 1;
+  };
+  auto ground = [](double x, double y) { return Eigen::Vector3d(x, y, 0.05 * x); };
+  std::vector<int> ground_triangles;
+  const double cells[4] = {-40, -40.0 / 3, 40.0 / 3, 40};  // the middle cell lies inside the building
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const double x0 = cells[i], x1 = cells[i + 1], y0 = cells[j], y1 = cells[j + 1];
+      ground_triangles.push_back(add(ground(x0, y0), ground(x1, y0), ground(x1, y1)));
+      ground_triangles.push_back(add(ground(x0, y0), ground(x1, y1), ground(x0, y1)));
+    }
+  }
+  // Walls from below the ground to 10 m, outward, and a roof; no floor.
+  const Eigen::Vector2d corners[4] = {{-15, -15}, {15, -15}, {15, 15}, {-15, 15}};
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d a = corners[k], b = corners[(k + 1) % 4];
+    add({a.x(), a.y(), -3}, {b.x(), b.y(), -3}, {b.x(), b.y(), 10});
+    add({a.x(), a.y(), -3}, {b.x(), b.y(), 10}, {a.x(), a.y(), 10});
+  }
+  add({-15, -15, 10}, {15, -15, 10}, {15, 15, 10});
+  add({-15, -15, 10}, {15, 15, 10}, {-15, 15, 10});
+  const RayCaster caster(mesh);
+  EXPECT_EQ(OrientFacesOutward(&mesh, caster).flipped, 0);
+  for (int t : ground_triangles) EXPECT_GT(mesh.FaceNormal(t).z(), 0.99) << t;
+}
+
 TEST(OrientFacesOutward, IngolstadtWallsFaceTheStreetAfterLoading) {
   NOOK_REQUIRE_SHARED_DATA();
   const auto obj = testing::SharedDataDir() / "ingolstadt_lod3" / "4018115" / "4018115.obj";
