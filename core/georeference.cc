@@ -3,6 +3,7 @@
 #include <proj.h>
 #include <strings.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <mutex>
@@ -160,6 +161,14 @@ nlohmann::json AccuracyJson(double accuracy_m) {
   return accuracy_m < 0 ? nlohmann::json(nullptr) : nlohmann::json(accuracy_m);
 }
 
+// EPSG:4978 -> EPSG:4979 (a conversion: exact), longitude first, degrees.
+PjPtr CreateEcefToGeodetic(PJ_CONTEXT* context) {
+  PjPtr raw(proj_create_crs_to_crs(context, "EPSG:4978", "EPSG:4979", nullptr));
+  PjPtr normalized(raw ? proj_normalize_for_visualization(context, raw.get()) : nullptr);
+  NOOK_CHECK(normalized) << "PROJ cannot convert EPSG:4978 to EPSG:4979";
+  return normalized;
+}
+
 }  // namespace
 
 struct Georeference::Impl {
@@ -171,9 +180,13 @@ struct Georeference::Impl {
   Choice horizontal;              // horizontal CRS -> EPSG:4326 (EPSG:4979 when 3D)
   Choice ellipsoidal;             // CRS -> EPSG:4979
   Choice egm96;                   // CRS -> EPSG:4326+5773
+  std::string ellipsoidal_reason; // why there is no CRS -> EPSG:4979 operation (a CRS with a vertical datum)
+  PjPtr ecef_to_geodetic;         // made on first use (FromEcef)
+  std::once_flag ecef_once;
   std::mutex mutex;               // PJ objects share one context: one proj_trans at a time
 
   ~Impl() {
+    ecef_to_geodetic.reset();
     horizontal.operation.reset();
     ellipsoidal.operation.reset();
     egm96.operation.reset();
@@ -283,6 +296,7 @@ Georeference::Georeference(const std::string& crs, const Eigen::Vector3d& offset
     m.egm96 = ChooseOperation(context, source.get(), wgs84_egm96.get(), longitude_deg, latitude_deg);
     const std::string what = "converting its heights (" + m.vertical_crs + ") to ";
     if (!m.ellipsoidal.operation) {
+      m.ellipsoidal_reason = m.ellipsoidal.problem;
       m.ellipsoidal.problem = "proxy.crs " + m.display_name + ": " + what + "WGS84 ellipsoidal height " +
                               m.ellipsoidal.problem + ", so absolute heights are unknown; use flight.height_reference "
                                                       "= \"relative\"";
@@ -348,6 +362,21 @@ Eigen::Vector2d Georeference::HorizontalFromWgs84(double latitude_deg, double lo
   return xy - offset_m_.head<2>();
 }
 
+Eigen::Vector3d Georeference::FromEcef(const Eigen::Vector3d& point_ecef_m) const {
+  if (!impl_->vertical_crs.empty() && !HasHeight(AbsoluteHeight::kEllipsoid)) {
+    throw InputError("proxy.crs: " + impl_->display_name + ": ECEF points need its heights (" + impl_->vertical_crs +
+                     ") from WGS84 ellipsoidal heights, and that transformation " + impl_->ellipsoidal_reason);
+  }
+  std::call_once(impl_->ecef_once, [&] { impl_->ecef_to_geodetic = CreateEcefToGeodetic(impl_->context); });
+  const PJ_COORD c =
+      impl_->Apply(impl_->ecef_to_geodetic.get(), PJ_FWD, point_ecef_m.x(), point_ecef_m.y(), point_ecef_m.z());
+  if (!std::isfinite(c.lpz.lam) || !std::isfinite(c.lpz.z)) throw Error("PROJ failed to convert an ECEF point to WGS84");
+  const GeodeticPoint point{c.lpz.phi, c.lpz.lam, c.lpz.z};
+  if (HasHeight(AbsoluteHeight::kEllipsoid)) return FromWgs84(point);
+  const Eigen::Vector2d xy = HorizontalFromWgs84(point.latitude_deg, point.longitude_deg, point.ellipsoidal_height_m - offset_m_.z());
+  return Eigen::Vector3d(xy.x(), xy.y(), point.ellipsoidal_height_m - offset_m_.z());
+}
+
 bool Georeference::HasHeight(AbsoluteHeight height) const {
   return height == AbsoluteHeight::kNone || impl_->For(height).operation != nullptr;
 }
@@ -392,6 +421,61 @@ nlohmann::json Georeference::Report() const {
   v["egm96"] = vertical(m.egm96);
   report["vertical"] = std::move(v);
   return report;
+}
+
+GeodeticPoint GeodeticFromEcef(const Eigen::Vector3d& point_ecef_m) {
+  std::unique_ptr<PJ_CONTEXT, decltype(&proj_context_destroy)> context(proj_context_create(), &proj_context_destroy);
+  proj_context_set_enable_network(context.get(), 0);
+  proj_log_level(context.get(), PJ_LOG_NONE);
+  PjPtr operation = CreateEcefToGeodetic(context.get());
+  const PJ_COORD c = proj_trans(operation.get(), PJ_FWD, proj_coord(point_ecef_m.x(), point_ecef_m.y(), point_ecef_m.z(), 0));
+  operation.reset();  // before its context
+  if (!std::isfinite(c.lpz.lam) || !std::isfinite(c.lpz.phi) || !std::isfinite(c.lpz.z)) {
+    throw Error("PROJ failed to convert an ECEF point to WGS84");
+  }
+  return GeodeticPoint{c.lpz.phi, c.lpz.lam, c.lpz.z};
+}
+
+std::string UtmCrs(double latitude_deg, double longitude_deg) {
+  if (!(latitude_deg <= 84 && latitude_deg >= -80) || !std::isfinite(longitude_deg)) {
+    std::ostringstream message;
+    message << "latitude " << latitude_deg << ": no UTM zone north of 84 deg or south of 80 deg (give proxy.crs, e.g. "
+            << (latitude_deg > 0 ? "EPSG:5041" : "EPSG:5042") << ", UPS)";
+    throw InputError(message.str());
+  }
+  const double longitude = std::remainder(longitude_deg, 360.0);  // [-180, 180]
+  const int zone = std::clamp(static_cast<int>(std::floor((longitude + 180) / 6)) + 1, 1, 60);
+  return "EPSG:" + std::to_string((latitude_deg >= 0 ? 32600 : 32700) + zone);
+}
+
+Eigen::Vector2d CrsHorizontalFromWgs84(const std::string& crs, double latitude_deg, double longitude_deg) {
+  // Roughly first (PROJ's own pick from WGS84, possibly a ballpark one), which is near enough to
+  // select the exact operations a Georeference placed there uses.
+  Eigen::Vector2d rough = Eigen::Vector2d::Constant(kNaN);
+  {
+    std::unique_ptr<PJ_CONTEXT, decltype(&proj_context_destroy)> context(proj_context_create(), &proj_context_destroy);
+    proj_context_set_enable_network(context.get(), 0);
+    proj_log_level(context.get(), PJ_LOG_NONE);
+    PjPtr raw(proj_create_crs_to_crs(context.get(), "EPSG:4326", crs.c_str(), nullptr));
+    PjPtr operation(raw ? proj_normalize_for_visualization(context.get(), raw.get()) : nullptr);
+    if (operation) {
+      const PJ_COORD c = proj_trans(operation.get(), PJ_FWD, proj_coord(longitude_deg, latitude_deg, 0, 0));
+      if (std::isfinite(c.xy.x) && std::isfinite(c.xy.y)) rough = Eigen::Vector2d(c.xy.x, c.xy.y);
+    }
+  }
+  if (!rough.allFinite()) {
+    try {
+      const Georeference unplaced(crs, Eigen::Vector3d::Zero());  // says what is wrong with the CRS, if anything
+    } catch (const InputError& error) {
+      if (std::string(error.what()).rfind("proxy.crs", 0) == 0) throw;
+    }
+    std::ostringstream message;
+    message << "proxy.crs: " << crs << ": PROJ cannot place latitude " << latitude_deg << ", longitude " << longitude_deg
+            << " in it (outside its domain)";
+    throw InputError(message.str());
+  }
+  const Georeference georeference(crs, Eigen::Vector3d(rough.x(), rough.y(), 0));
+  return georeference.HorizontalFromWgs84(latitude_deg, longitude_deg, 0) + rough;
 }
 
 void CheckGeoreference(const std::string& crs, const Eigen::Vector3d& offset_m, AbsoluteHeight height) {

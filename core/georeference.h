@@ -69,6 +69,16 @@ class Georeference {
   // shifts use z as an approximate height: a few mm per 100 m).
   Eigen::Vector2d HorizontalFromWgs84(double latitude_deg, double longitude_deg, double z_in_proxy_m) const;
 
+  // The proxy point of an ECEF point (EPSG:4978: WGS84 geocentric metres, as 3D Tiles and Cesium
+  // write them), through PROJ: x, y as HorizontalFromWgs84 of its latitude and longitude; z the
+  // CRS's height (FromWgs84) where the CRS gives absolute heights (a compound CRS such as
+  // EPSG:32618+5773 gives EGM96 heights), else the point's WGS84 ellipsoidal height less
+  // offset_m.z: a 2D CRS has no vertical datum of its own, so the ellipsoid's heights stand in, and
+  // HasHeight stays false (heights relative to take-off). Throws nook::InputError ("proxy.crs: ...")
+  // when the CRS has a vertical datum that PROJ cannot reach from the ellipsoid (a missing grid),
+  // nook::Error when PROJ cannot transform the point (outside the CRS's domain).
+  Eigen::Vector3d FromEcef(const Eigen::Vector3d& point_ecef_m) const;
+
   // Whether absolute heights of that kind are available (kNone: always true).
   bool HasHeight(AbsoluteHeight height) const;
   // Throws nook::InputError with the one-line refusal (starting with "flight.height_reference = ...")
@@ -93,6 +103,21 @@ class Georeference {
   std::string crs_;
   Eigen::Vector3d offset_m_;
 };
+
+// WGS84 latitude, longitude and ellipsoidal height of an ECEF point (EPSG:4978 -> EPSG:4979, PROJ).
+// Throws nook::Error when PROJ cannot convert it (not finite).
+GeodeticPoint GeodeticFromEcef(const Eigen::Vector3d& point_ecef_m);
+
+// The WGS84 UTM CRS of the zone holding a position: "EPSG:326ZZ" north of the equator, "EPSG:327ZZ"
+// south, ZZ = floor((longitude + 180) / 6) + 1 (the plain 6-degree zones: the Norway and Svalbard
+// exceptions are left out, as PROJ's areas of use of the EPSG codes are the plain zones). Throws
+// nook::InputError north of 84 deg or south of 80 deg, where UTM is not defined.
+std::string UtmCrs(double latitude_deg, double longitude_deg);
+
+// x, y of a WGS84 position in `crs`, exactly as a Georeference placed there converts it (for
+// choosing a proxy.offset_m where a model is known by latitude and longitude). Throws the
+// nook::InputError of the Georeference constructor when the CRS cannot be used there.
+Eigen::Vector2d CrsHorizontalFromWgs84(const std::string& crs, double latitude_deg, double longitude_deg);
 
 // For `nook validate` and mission loading: throws the nook::InputError that Georeference would
 // (naming proxy.crs) or that RequireHeight(height) would (naming flight.height_reference).

@@ -76,4 +76,13 @@ constexpr std::uintmax_t kMaxMeshBytes = std::uintmax_t{2} << 30;     // 2 GiB
 constexpr std::uintmax_t kMaxMaterialBytes = std::uintmax_t{64} << 20;  // 64 MiB
 constexpr std::size_t kMaxPolygonCorners = 1000;
 
+// 3D Tiles (core/tiles3d.h): a tileset JSON file at most kMaxTilesetBytes; at most kMaxTiles tiles
+// visited and kMaxExternalTilesets external tilesets followed in all, nested at most
+// kMaxTilesetNesting deep. A tileset may refer to the same external tileset many times, so without
+// a cap the visits grow exponentially with the nesting (2 references a level, 40 levels: 10^12).
+constexpr std::uintmax_t kMaxTilesetBytes = std::uintmax_t{256} << 20;  // 256 MiB
+constexpr std::size_t kMaxTiles = 1'000'000;
+constexpr std::size_t kMaxExternalTilesets = 10'000;
+constexpr int kMaxTilesetNesting = 64;
+
 }  // namespace nook

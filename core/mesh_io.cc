@@ -1,264 +1,30 @@
 #include "core/mesh_io.h"
 
-#include <assimp/postprocess.h>
-#include <assimp/scene.h>
-
-#include <assimp/Importer.hpp>
 #include <cmath>
-#include <fstream>
 #include <map>
-#include <sstream>
+#include <tuple>
 
 #include "core/cityjson.h"
 #include "core/error.h"
-#include "core/limits.h"
 #include "core/logging.h"
-#include "core/model_files.h"
-#include "core/orientation.h"
-#include "core/ray_caster.h"
+#include "core/scene_import.h"
+#include "core/tiles3d.h"
 
 namespace nook {
 namespace fs = std::filesystem;
-
-namespace {
-
-// assimp's OBJ/MTL reader cuts texture names at the first space ("Wood 02.jpg" -> "Wood"), and real
-// exports are full of such names. Read the MTL files' map_Kd lines ourselves to restore them.
-std::map<std::string, std::string> ReadMtlDiffuseMaps(const fs::path& obj_path) {
-  std::map<std::string, std::string> map_by_material;
-  std::ifstream obj(obj_path);
-  std::string line;
-  std::vector<fs::path> libraries;
-  while (std::getline(obj, line)) {
-    if (line.rfind("mtllib", 0) == 0 && line.size() > 7) {
-      std::string name = line.substr(7);
-      while (!name.empty() && (name.back() == '\r' || name.back() == ' ')) name.pop_back();
-      libraries.push_back(obj_path.parent_path() / name);
-    }
-  }
-  for (const fs::path& library : libraries) {
-    std::ifstream mtl(library);
-    std::string material;
-    while (std::getline(mtl, line)) {
-      while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-      const size_t start = line.find_first_not_of(" \t");
-      if (start == std::string::npos) continue;
-      line = line.substr(start);
-      if (line.rfind("newmtl ", 0) == 0) {
-        material = line.substr(7);
-      } else if (line.rfind("map_Kd ", 0) == 0 && !material.empty()) {
-        std::string value = line.substr(7);
-        // Options such as "-s 1 1 1" precede the name; names themselves may contain spaces.
-        while (value.rfind("-", 0) == 0) {
-          std::istringstream options(value);
-          std::string flag;
-          options >> flag;
-          const int arguments = (flag == "-s" || flag == "-o" || flag == "-t") ? 3
-                                : (flag == "-mm") ? 2 : 1;
-          for (int i = 0; i < arguments; ++i) options >> flag;
-          std::getline(options, value);
-          const size_t first = value.find_first_not_of(" \t");
-          value = first == std::string::npos ? "" : value.substr(first);
-        }
-        map_by_material[material] = value;
-      }
-    }
-  }
-  return map_by_material;
-}
-
-std::string LowerExtension(const fs::path& path) {
-  std::string extension = path.extension().string();
-  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return extension;
-}
-
-Eigen::Vector3d ToProxyFrame(const aiVector3D& v, const MeshLoadOptions& options) {
-  Eigen::Vector3d p(v.x, v.y, v.z);
-  if (options.up == 'y') p = Eigen::Vector3d(p.x(), -p.z(), p.y());
-  return p * options.unit_scale;
-}
-
-struct SceneCollector {
-  const aiScene* scene;
-  MeshLoadOptions options;
-  fs::path file;  // for messages
-  std::vector<Eigen::Vector3d> positions;  // double until the origin is known
-  Mesh mesh;
-  std::map<std::string, int> group_index;
-  bool has_normals = false, has_uvs = false, has_colors = false;
-  int skipped_faces = 0;
-
-  int GroupIndex(const std::string& name) {
-    auto [it, inserted] = group_index.emplace(name, static_cast<int>(mesh.groups.size()));
-    if (inserted) mesh.groups.push_back(name);
-    return it->second;
-  }
-
-  void Visit(const aiNode* node, const aiMatrix4x4& parent) {
-    const aiMatrix4x4 transform = parent * node->mTransformation;
-    aiMatrix3x3 normal_transform(transform);
-    normal_transform.Inverse().Transpose();
-    for (unsigned k = 0; k < node->mNumMeshes; ++k) {
-      const aiMesh* source = scene->mMeshes[node->mMeshes[k]];
-      std::string group = node->mName.length ? node->mName.C_Str() : "";
-      if (group.empty() || group == "defaultobject" || node == scene->mRootNode) {
-        group = source->mName.length ? source->mName.C_Str() : "default";
-      }
-      AddMesh(*source, transform, normal_transform, GroupIndex(group));
-    }
-    for (unsigned c = 0; c < node->mNumChildren; ++c) Visit(node->mChildren[c], transform);
-  }
-
-  void AddMesh(const aiMesh& source, const aiMatrix4x4& transform, const aiMatrix3x3& normal_transform,
-               int group) {
-    const int base = static_cast<int>(positions.size());
-    const std::string mesh_name = source.mName.length ? source.mName.C_Str() : "unnamed";
-    if (positions.size() + source.mNumVertices > kMaxMeshElements) {
-      throw InputError(file.string() + ": more than " + std::to_string(kMaxMeshElements) +
-                       " vertices; at most that many are read (docs/limits.md)");
-    }
-    for (unsigned i = 0; i < source.mNumVertices; ++i) {
-      const Eigen::Vector3d position = ToProxyFrame(transform * source.mVertices[i], options);
-      if (!position.allFinite() || position.cwiseAbs().maxCoeff() > kMaxCoordinateM) {
-        std::ostringstream message;
-        message << file.string() << ": mesh \"" << mesh_name << "\" vertex " << i << " = (" << position.x() << ", "
-                << position.y() << ", " << position.z() << "): "
-                << (position.allFinite() ? "beyond +-1e8 m (docs/limits.md)" : "not a finite number");
-        throw InputError(message.str());
-      }
-      positions.push_back(position);
-      Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-      if (source.HasNormals()) {
-        aiVector3D n = normal_transform * source.mNormals[i];
-        n.Normalize();
-        Eigen::Vector3d nd(n.x, n.y, n.z);
-        if (options.up == 'y') nd = Eigen::Vector3d(nd.x(), -nd.z(), nd.y());
-        normal = nd.cast<float>();
-        has_normals = true;
-      }
-      mesh.normals.push_back(normal);
-      Eigen::Vector2f uv = Eigen::Vector2f::Zero();
-      if (source.HasTextureCoords(0)) {
-        uv = Eigen::Vector2f(source.mTextureCoords[0][i].x, source.mTextureCoords[0][i].y);
-        has_uvs = true;
-      }
-      mesh.uvs.push_back(uv);
-      Eigen::Vector3f color = Eigen::Vector3f::Ones();
-      if (source.HasVertexColors(0)) {
-        const aiColor4D& c = source.mColors[0][i];
-        color = Eigen::Vector3f(c.r, c.g, c.b);
-        has_colors = true;
-      }
-      mesh.colors.push_back(color);
-    }
-    for (unsigned f = 0; f < source.mNumFaces; ++f) {
-      const aiFace& face = source.mFaces[f];
-      if (face.mNumIndices != 3) {
-        ++skipped_faces;
-        continue;
-      }
-      for (unsigned k = 0; k < 3; ++k) {
-        if (face.mIndices[k] >= source.mNumVertices) {
-          throw InputError(file.string() + ": mesh \"" + mesh_name + "\" face " + std::to_string(f) +
-                           " refers to vertex " + std::to_string(face.mIndices[k]) + "; the mesh has " +
-                           std::to_string(source.mNumVertices) + " vertices");
-        }
-      }
-      if (source.mMaterialIndex >= scene->mNumMaterials && scene->mNumMaterials > 0) {
-        throw InputError(file.string() + ": mesh \"" + mesh_name + "\" refers to material " +
-                         std::to_string(source.mMaterialIndex) + "; the file has " +
-                         std::to_string(scene->mNumMaterials));
-      }
-      mesh.triangles.emplace_back(base + static_cast<int>(face.mIndices[0]),
-                                  base + static_cast<int>(face.mIndices[1]),
-                                  base + static_cast<int>(face.mIndices[2]));
-      mesh.triangle_material.push_back(static_cast<int>(source.mMaterialIndex));
-      mesh.triangle_group.push_back(group);
-    }
-  }
-};
-
-// The faces as the file has them, before assimp triangulates: its TriangulateProcess fails an
-// assertion (abort) on a face without corners, which its lenient text readers make of a broken
-// line (a PLY face count "x"), and a polygon of more corners would take quadratic time.
-void CheckFaces(const aiScene& scene, const fs::path& path) {
-  for (unsigned m = 0; m < scene.mNumMeshes; ++m) {
-    const aiMesh& mesh = *scene.mMeshes[m];
-    for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
-      const unsigned corners = mesh.mFaces[f].mNumIndices;
-      if (corners == 0 || corners > kMaxPolygonCorners) {
-        throw InputError(path.string() + ": mesh \"" + (mesh.mName.length ? mesh.mName.C_Str() : "unnamed") +
-                         "\" face " + std::to_string(f) + " has " + std::to_string(corners) + " corners; 1 to " +
-                         std::to_string(kMaxPolygonCorners) + " are read (docs/limits.md)");
-      }
-    }
-  }
-}
-
-std::vector<Material> ReadMaterials(const aiScene& scene, const fs::path& path, bool allow_outside_files) {
-  const bool is_obj = LowerExtension(path) == ".obj";
-  const auto mtl_maps = is_obj ? ReadMtlDiffuseMaps(path) : std::map<std::string, std::string>{};
-  std::vector<Material> materials;
-  for (unsigned m = 0; m < scene.mNumMaterials; ++m) {
-    const aiMaterial& source = *scene.mMaterials[m];
-    Material material;
-    aiString name;
-    if (source.Get(AI_MATKEY_NAME, name) == AI_SUCCESS) material.name = name.C_Str();
-    aiColor3D diffuse;
-    if (source.Get(AI_MATKEY_COLOR_DIFFUSE, diffuse) == AI_SUCCESS) {
-      material.diffuse_rgb = Eigen::Vector3f(diffuse.r, diffuse.g, diffuse.b);
-    }
-    aiString texture;
-    if (source.GetTexture(aiTextureType_DIFFUSE, 0, &texture) == AI_SUCCESS ||
-        source.GetTexture(aiTextureType_BASE_COLOR, 0, &texture) == AI_SUCCESS) {
-      material.diffuse_texture_name = texture.C_Str();
-    }
-    if (auto it = mtl_maps.find(material.name); it != mtl_maps.end()) {
-      material.diffuse_texture_name = it->second;
-    }
-    if (!material.diffuse_texture_name.empty()) {
-      if (material.diffuse_texture_name[0] == '*') {
-        material.diffuse_texture = "";  // embedded (GLB): not supported as a file
-      } else {
-        std::string relative = material.diffuse_texture_name;
-        for (char& c : relative) if (c == '\\') c = '/';
-        const fs::path resolved = fs::path(relative).is_absolute() ? fs::path(relative)
-                                                                    : path.parent_path() / relative;
-        material.diffuse_texture = resolved.lexically_normal().string();
-        std::error_code error;
-        material.diffuse_texture_found = fs::is_regular_file(resolved, error);
-        // A texture outside the model's folder is refused unless the mission allows it, as OBJ and
-        // glTF references are before assimp reads them (core/model_files.h): this is where FBX,
-        // DAE, 3DS and the other formats' textures are known.
-        const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
-        if (material.diffuse_texture_found && !allow_outside_files && !IsInsideFolder(resolved, folder)) {
-          throw InputError(path.string() + ": material \"" + material.name + "\": texture \"" +
-                           material.diffuse_texture_name + "\" lies outside the model's folder " +
-                           fs::absolute(folder).lexically_normal().string() +
-                           "; refused (set proxy.allow_outside_files: true to allow it)");
-        }
-      }
-    }
-    materials.push_back(material);
-  }
-  if (materials.empty()) materials.push_back(Material{"default"});
-  return materials;
-}
-
-}  // namespace
 
 const char* MeshFormatName(MeshFormat format) {
   switch (format) {
     case MeshFormat::kAuto: return "auto";
     case MeshFormat::kAssimp: return "assimp";
     case MeshFormat::kCityJson: return "cityjson";
+    case MeshFormat::kTiles3d: return "3dtiles";
   }
   return "?";
 }
 
 std::optional<MeshFormat> MeshFormatFromName(const std::string& name) {
-  for (MeshFormat format : {MeshFormat::kAuto, MeshFormat::kAssimp, MeshFormat::kCityJson}) {
+  for (MeshFormat format : {MeshFormat::kAuto, MeshFormat::kAssimp, MeshFormat::kCityJson, MeshFormat::kTiles3d}) {
     if (name == MeshFormatName(format)) return format;
   }
   return std::nullopt;
@@ -266,13 +32,21 @@ std::optional<MeshFormat> MeshFormatFromName(const std::string& name) {
 
 MeshFormat ResolveMeshFormat(const fs::path& path, MeshFormat format) {
   if (format != MeshFormat::kAuto) return format;
-  return IsCityJsonFile(path) ? MeshFormat::kCityJson : MeshFormat::kAssimp;
+  if (IsCityJsonFile(path)) return MeshFormat::kCityJson;
+  return Is3dTilesFile(path) ? MeshFormat::kTiles3d : MeshFormat::kAssimp;
 }
 
 Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
-  if (ResolveMeshFormat(path, options.format) == MeshFormat::kCityJson) {
+  const MeshFormat format = ResolveMeshFormat(path, options.format);
+  if (format == MeshFormat::kCityJson) {
     CityJsonReport report;
     Mesh mesh = LoadCityJson(path, options, &report);
+    NOOK_LOG(kInfo) << path.filename().string() << ": " << report.BriefReport();
+    return mesh;
+  }
+  if (format == MeshFormat::kTiles3d) {
+    Tiles3dReport report;
+    Mesh mesh = LoadTiles3d(path, options, &report);
     NOOK_LOG(kInfo) << path.filename().string() << ": " << report.BriefReport();
     return mesh;
   }
@@ -282,58 +56,23 @@ Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
   if (!(options.unit_scale > 0) || !std::isfinite(options.unit_scale)) {
     throw InputError(path.string() + ": unit_scale must be a positive number");
   }
-  CheckModelFiles(path, options.allow_outside_files);
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) throw InputError(path.string() + ": mesh file cannot be opened for reading");
-  }
-
-  Assimp::Importer importer;
-  // Keep every triangle as written: no degenerate removal, no vertex welding that could drop
-  // faces, so counts match the file. Triangulate polygons once their faces are checked; apply
-  // node transforms ourselves.
-  auto fail_unless_read = [&](const aiScene* scene) {
-    if (scene && scene->mRootNode && !(scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) return scene;
-    std::string reason = importer.GetErrorString();
-    if (reason.empty()) reason = "unknown error";
-    throw InputError(path.string() + ": cannot read this model (assimp: " + reason + ")");
+  SceneFrame frame;
+  frame.point = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d turned = options.up == 'y' ? Eigen::Vector3d(p.x(), -p.z(), p.y()) : p;
+    return Eigen::Vector3d(turned * options.unit_scale);
   };
-  CheckFaces(*fail_unless_read(importer.ReadFile(path.string(), 0)), path);
-  const aiScene* scene = fail_unless_read(importer.ApplyPostProcessing(aiProcess_Triangulate));
-
-  SceneCollector collector{scene, options, path, {}, {}, {}};
-  collector.mesh.materials = ReadMaterials(*scene, path, options.allow_outside_files);
-  collector.Visit(scene->mRootNode, aiMatrix4x4());
-  Mesh& mesh = collector.mesh;
+  if (options.up == 'y') frame.normal << 1, 0, 0, 0, 0, -1, 0, 1, 0;
+  ImportedScene scene = ImportSceneFile(path, options.allow_outside_files, frame);
+  Mesh& mesh = scene.mesh;
   if (mesh.triangles.empty()) {
     throw InputError(path.string() + ": the model holds no triangles" +
-                     (collector.skipped_faces ? " (only points or lines)" : ""));
+                     (scene.skipped_faces ? " (only points or lines)" : ""));
   }
-  if (collector.skipped_faces) {
-    NOOK_LOG(kDebug) << path.string() << ": skipped " << collector.skipped_faces << " point/line faces";
+  if (scene.skipped_faces) {
+    NOOK_LOG(kDebug) << path.string() << ": skipped " << scene.skipped_faces << " point/line faces";
   }
-  if (!collector.has_normals) mesh.normals.clear();
-  if (!collector.has_uvs) mesh.uvs.clear();
-  if (!collector.has_colors) mesh.colors.clear();
-
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
-  for (const Eigen::Vector3d& p : collector.positions) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  mesh.origin_m = ((lo + hi) / 2).array().round().matrix();
-  mesh.positions.reserve(collector.positions.size());
-  for (const Eigen::Vector3d& p : collector.positions) mesh.positions.push_back((p - mesh.origin_m).cast<float>());
-  mesh.Validate();
-  if (options.orient_outward) {
-    const RayCaster caster(mesh);
-    const OrientationReport oriented = OrientFacesOutward(&mesh, caster);
-    if (oriented.flipped > 0) {
-      NOOK_LOG(kInfo) << path.filename().string() << ": " << oriented.flipped << " faces ("
-                      << std::round(oriented.flipped_area_m2 * 10) / 10 << " m2) were wound inwards; turned round";
-    }
-  }
-  return mesh;
+  PlaceVertices(scene.positions_in_frame, options.orient_outward, path.filename().string(), &mesh);
+  return std::move(mesh);
 }
 
 void MeshBounds(const Mesh& mesh, Eigen::Vector3d* min_m, Eigen::Vector3d* max_m) {

@@ -1,5 +1,5 @@
-// Loading proxy models: with assimp (OBJ/MTL, PLY, glTF/GLB, FBX, DAE, STL, 3DS, IFC 2x3, ...) or
-// as CityJSON (core/cityjson.h).
+// Loading proxy models: with assimp (OBJ/MTL, PLY, glTF/GLB, FBX, DAE, STL, 3DS, IFC 2x3, ...), as
+// CityJSON (core/cityjson.h) or as a 3D Tiles tileset (core/tiles3d.h).
 #pragma once
 
 #include <Eigen/Core>
@@ -13,11 +13,13 @@ namespace nook {
 
 // proxy.format: which reader reads the file.
 enum class MeshFormat {
-  kAuto,      // CityJSON when IsCityJsonFile (core/cityjson.h), else assimp
+  kAuto,      // CityJSON when IsCityJsonFile (core/cityjson.h), 3D Tiles when Is3dTilesFile
+              // (core/tiles3d.h), else assimp
   kAssimp,
   kCityJson,
+  kTiles3d,
 };
-const char* MeshFormatName(MeshFormat format);  // "auto", "assimp", "cityjson"
+const char* MeshFormatName(MeshFormat format);  // "auto", "assimp", "cityjson", "3dtiles"
 // The format of that name; std::nullopt for any other name.
 std::optional<MeshFormat> MeshFormatFromName(const std::string& name);
 // kAuto resolved by the file (throws nook::InputError when it is not a regular file); others as given.
@@ -37,13 +39,21 @@ struct MeshLoadOptions {
   // CityJSON only (core/cityjson.h). The LoD to read ("2", "2.2"); "" = the highest of each city
   // object.
   std::string lod;
-  // CityJSON only: the proxy frame's origin in the file's CRS (proxy.offset_m), subtracted in
-  // double; absent: CityJsonHeader::default_offset_m. Other formats are in the proxy frame already.
+  // CityJSON and 3D Tiles: the proxy frame's origin in the CRS (proxy.offset_m), subtracted in
+  // double; absent: CityJsonHeader::default_offset_m, TilesetHeader::default_offset_m. Other
+  // formats are in the proxy frame already.
   std::optional<Eigen::Vector3d> offset_m;
+  // 3D Tiles only (core/tiles3d.h). The projected CRS the tileset's ECEF coordinates are converted
+  // to (proxy.crs); "" = the UTM zone of its centre (TilesetHeader::crs).
+  std::string crs;
+  // 3D Tiles only: stop descending at tiles whose geometricError is at most this (proxy.lod_error_m);
+  // absent: the finest level (the leaves).
+  std::optional<double> lod_error_m;
 };
 
 // Loads a proxy model: a CityJSON file (options.format, ResolveMeshFormat) with LoadCityJson
-// (core/cityjson.h), logging its brief report; any other with assimp, as follows.
+// (core/cityjson.h), a 3D Tiles tileset with LoadTiles3d (core/tiles3d.h), logging their brief
+// reports; any other with assimp, as follows.
 // Loads every triangle of every mesh in the file, applying node transforms, `up` and
 // `unit_scale`. Groups: the name of the node holding each mesh (OBJ `g`/`o`), else the mesh name.
 // Texture paths are resolved against the model's folder (names with spaces kept whole);

@@ -16,6 +16,7 @@
 #include "core/logging.h"
 #include "core/mission_checks.h"
 #include "core/pose.h"
+#include "core/tiles3d.h"
 
 namespace nook {
 namespace fs = std::filesystem;
@@ -295,8 +296,35 @@ void ReadCityJsonProxy(const JsonReader& proxy, ProxySpec* spec) {
   if (!proxy.Has("offset_m")) spec->offset_m = header.default_offset_m;
 }
 
+// A 3D Tiles proxy's keys: its lod_error_m, no up axis, unit scale or LoD (ECEF metres), and its
+// georeference from the tileset where the mission gives none: the UTM zone of its centre and the
+// centre rounded to whole metres, so the proxy frame holds the tileset near its origin.
+void ReadTiles3dProxy(const JsonReader& proxy, ProxySpec* spec) {
+  for (const char* key : {"up", "unit_scale"}) {
+    if (proxy.Has(key)) {
+      proxy.FailAt(key, "does not apply to a 3D Tiles proxy (ECEF metres, converted to proxy.crs): leave it out");
+    }
+  }
+  if (proxy.Has("lod")) proxy.FailAt("lod", "applies to CityJSON proxies; a 3D Tiles proxy takes proxy.lod_error_m");
+  if (proxy.Has("lod_error_m")) {
+    const double lod_error_m = proxy.Number("lod_error_m");
+    if (!(lod_error_m >= 0)) proxy.FailAt("lod_error_m", "= " + ShortJson(proxy.value()["lod_error_m"]) + ": must be >= 0");
+    spec->lod_error_m = lod_error_m;
+  }
+  TilesetHeader header;
+  try {
+    header = ReadTilesetHeader(spec->path, spec->crs);
+  } catch (const InputError& error) {
+    if (std::string(error.what()).rfind("proxy.crs", 0) == 0) throw InputError(proxy.file() + ": " + error.what());
+    proxy.FailAt("path", error.what());
+  }
+  if (!proxy.Has("crs")) spec->crs = header.crs;
+  if (!proxy.Has("offset_m")) spec->offset_m = header.default_offset_m;
+}
+
 ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
-  proxy.ExpectOnlyKeys({"path", "format", "lod", "up", "unit_scale", "offset_m", "crs", "allow_outside_files"});
+  proxy.ExpectOnlyKeys(
+      {"path", "format", "lod", "lod_error_m", "up", "unit_scale", "offset_m", "crs", "allow_outside_files"});
   ProxySpec spec;
   const std::string relative = proxy.String("path");
   if (relative.empty()) proxy.FailAt("path", "must not be empty");
@@ -311,7 +339,9 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
   if (!std::ifstream(spec.path)) proxy.FailAt("path", "mesh file cannot be read: " + spec.path.string());
   const std::string format = proxy.String("format", "auto");
   const std::optional<MeshFormat> requested = MeshFormatFromName(format);
-  if (!requested) proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\" or \"cityjson\"");
+  if (!requested) {
+    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\" or \"3dtiles\"");
+  }
   try {
     spec.format = ResolveMeshFormat(spec.path, *requested);
   } catch (const InputError& error) {
@@ -330,8 +360,14 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
   spec.allow_outside_files = proxy.Bool("allow_outside_files", false);
   if (proxy.Has("offset_m")) spec.offset_m = proxy.Vector3("offset_m");
   spec.crs = proxy.String("crs", "");
+  if (spec.format != MeshFormat::kTiles3d && proxy.Has("lod_error_m")) {
+    proxy.FailAt("lod_error_m", "applies to 3D Tiles proxies; " + spec.path.filename().string() + " is read as " +
+                                    MeshFormatName(spec.format));
+  }
   if (spec.format == MeshFormat::kCityJson) {
     ReadCityJsonProxy(proxy, &spec);
+  } else if (spec.format == MeshFormat::kTiles3d) {
+    ReadTiles3dProxy(proxy, &spec);
   } else if (proxy.Has("lod")) {
     proxy.FailAt("lod", "applies to CityJSON proxies; " + spec.path.filename().string() + " is read by assimp" +
                             (format == "auto" ? " (proxy.format \"auto\": not a .city.json, nor .json of \"type\": \"CityJSON\")" : ""));

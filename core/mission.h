@@ -21,18 +21,22 @@ namespace nook {
 
 struct ProxySpec {
   std::filesystem::path path;  // absolute (resolved against the mission file's folder)
-  // The reader (proxy.format); LoadMission resolves "auto", so a mission's proxy is kAssimp or
-  // kCityJson.
+  // The reader (proxy.format); LoadMission resolves "auto", so a mission's proxy is kAssimp,
+  // kCityJson or kTiles3d.
   MeshFormat format = MeshFormat::kAuto;
   std::string lod;             // CityJSON: the LoD read ("2.2"); "" = the highest of each city object
+  // 3D Tiles: stop descending at tiles whose geometricError is at most this; absent: the leaves.
+  std::optional<double> lod_error_m;
   char up = 'z';               // 'z' or 'y': the file's up axis
   double unit_scale = 1.0;     // file units -> metres
   // Proxy frame origin in the CRS: point in CRS = point in proxy frame + offset_m. For CityJSON,
-  // whose vertices are CRS coordinates, LoadMission fills it from the file when the mission
-  // gives none (CityJsonHeader::default_offset_m), so every stage and export uses one frame.
+  // whose vertices are CRS coordinates, and 3D Tiles, whose are ECEF, LoadMission fills it from
+  // the file when the mission gives none (CityJsonHeader::default_offset_m,
+  // TilesetHeader::default_offset_m), so every stage and export uses one frame.
   Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
   // e.g. "EPSG:32650"; empty when the proxy is not geo-referenced. For CityJSON, LoadMission
-  // takes it from metadata.referenceSystem when the mission gives none.
+  // takes it from metadata.referenceSystem when the mission gives none; for 3D Tiles it is the
+  // UTM zone of the tileset's centre (TilesetHeader::crs), the CRS its vertices are converted to.
   std::string crs;
   // Textures, MTL libraries and glTF buffers outside the model's folder are refused unless this
   // is true (proxy.allow_outside_files): a model must not read /etc/passwd as vertex data.
@@ -46,6 +50,8 @@ struct ProxySpec {
     options.format = format;
     options.lod = lod;
     options.offset_m = offset_m;
+    options.crs = crs;
+    options.lod_error_m = lod_error_m;
     return options;
   }
 };

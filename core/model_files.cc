@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -413,21 +414,12 @@ void CheckObj(const fs::path& path, bool allow_outside_files) {
 
 // ---- glTF ------------------------------------------------------------------------------------
 
-std::string PercentDecode(const std::string& uri) {
-  std::string out;
-  for (size_t i = 0; i < uri.size(); ++i) {
-    if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
-        std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
-      out += static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
-      i += 2;
-    } else {
-      out += uri[i];
-    }
-  }
-  return out;
-}
 
-void CheckGltfJson(const fs::path& path, const nlohmann::json& document, bool allow_outside_files) {
+// `embedded`: the glTF is held in memory (a 3D Tiles b3dm), where assimp would look for a buffer
+// file relative to the working directory: only data: URIs and the BIN chunk are read there.
+// `name` is the glTF in messages, `path` the file whose folder its references are resolved against.
+void CheckGltfJson(const std::string& name, const fs::path& path, const nlohmann::json& document, bool allow_outside_files,
+                   bool embedded = false) {
   if (!document.is_object()) return;  // assimp reports the format error
   const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
   for (const char* list : {"buffers", "images"}) {
@@ -438,10 +430,14 @@ void CheckGltfJson(const fs::path& path, const nlohmann::json& document, bool al
       const std::string uri = entries[i]["uri"].get<std::string>();
       if (uri.rfind("data:", 0) == 0) continue;
       if (uri.find("://") != std::string::npos) {
-        throw InputError(path.string() + ": " + list + "[" + std::to_string(i) + "].uri \"" + uri +
+        throw InputError(name + ": " + list + "[" + std::to_string(i) + "].uri \"" + uri +
                          "\": only files beside the model and data: URIs are read");
       }
-      CheckReferencedFile(path.string() + ": " + list + "[" + std::to_string(i) + "].uri", folder,
+      if (embedded && std::string(list) == "buffers") {
+        throw InputError(name + ": buffers[" + std::to_string(i) + "].uri \"" + uri +
+                         "\": an embedded glTF's buffers are read from its BIN chunk or data: URIs only");
+      }
+      CheckReferencedFile(name + ": " + list + "[" + std::to_string(i) + "].uri", folder,
                           PercentDecode(uri), std::string(list) == "buffers" ? "buffer" : "image",
                           allow_outside_files, kMaxMeshBytes);
     }
@@ -453,20 +449,23 @@ std::uint32_t LittleEndian32(const unsigned char* bytes) {
          std::uint32_t(bytes[3]) << 24;
 }
 
+// Reads `size` bytes at `offset` into `out`; false when the source has fewer.
+using ReadBytes = std::function<bool(std::uintmax_t offset, char* out, std::size_t size)>;
+
 // A GLB is a 12-byte header (magic, version, total length) and chunks of (length, type, data):
 // JSON first, then an optional BIN chunk that buffers[0] without a uri refers to. Every length
-// must lie within the file.
-void CheckGlb(const fs::path& path, bool allow_outside_files) {
-  std::ifstream in(path, std::ios::binary);
+// must lie within the `available` bytes. `name` is the GLB in messages ("a.glb", "b.b3dm: embedded
+// glTF"), `path` the file its references are resolved against.
+void CheckGlbLayout(const std::string& name, const fs::path& path, std::uintmax_t available, const ReadBytes& read,
+                    bool allow_outside_files, bool embedded) {
   unsigned char header[12];
-  if (!in.read(reinterpret_cast<char*>(header), sizeof header) || std::memcmp(header, "glTF", 4) != 0) {
+  if (!read(0, reinterpret_cast<char*>(header), sizeof header) || std::memcmp(header, "glTF", 4) != 0) {
     return;  // assimp reports it
   }
-  const std::uintmax_t file_bytes = fs::file_size(path);
   const std::uint32_t total = LittleEndian32(header + 8);
-  if (total > file_bytes) {
-    throw InputError(path.string() + ": GLB header claims " + std::to_string(total) + " bytes; the file has " +
-                     std::to_string(file_bytes) + " (a truncated or corrupt file)");
+  if (total > available) {
+    throw InputError(name + ": GLB header claims " + std::to_string(total) + " bytes; the " +
+                     (embedded ? "tile holds " : "file has ") + std::to_string(available) + " (a truncated or corrupt file)");
   }
   std::string json_text;
   std::uintmax_t bin_bytes = 0;
@@ -474,19 +473,18 @@ void CheckGlb(const fs::path& path, bool allow_outside_files) {
   std::uintmax_t offset = 12;
   for (int chunk = 0; offset + 8 <= total; ++chunk) {
     unsigned char chunk_header[8];
-    in.seekg(static_cast<std::streamoff>(offset));
-    if (!in.read(reinterpret_cast<char*>(chunk_header), sizeof chunk_header)) break;
+    if (!read(offset, reinterpret_cast<char*>(chunk_header), sizeof chunk_header)) break;
     const std::uint32_t length = LittleEndian32(chunk_header);
     const std::string type(reinterpret_cast<const char*>(chunk_header + 4), 4);
     if (length > total - offset - 8) {
-      throw InputError(path.string() + ": GLB chunk " + std::to_string(chunk) + " at byte " + std::to_string(offset) +
+      throw InputError(name + ": GLB chunk " + std::to_string(chunk) + " at byte " + std::to_string(offset) +
                        " claims " + std::to_string(length) + " bytes, more than the " +
                        std::to_string(total - offset - 8) + " left in the file");
     }
     if (chunk == 0) {
       if (type != std::string("JSON", 4)) return;  // assimp reports it
       json_text.resize(length);
-      in.read(json_text.data(), length);
+      if (!read(offset + 8, json_text.data(), length)) return;
     } else if (type == std::string("BIN\0", 4) && !has_bin) {
       has_bin = true;
       bin_bytes = length;
@@ -494,8 +492,8 @@ void CheckGlb(const fs::path& path, bool allow_outside_files) {
     offset += 8 + std::uintmax_t{length};
   }
   if (json_text.empty()) return;
-  const nlohmann::json document = ParseJsonStrict(json_text, path.string());
-  CheckGltfJson(path, document, allow_outside_files);
+  const nlohmann::json document = ParseJsonStrict(json_text, name);
+  CheckGltfJson(name, path, document, allow_outside_files, embedded);
   // buffers[0] without a uri is the BIN chunk: its byteLength must fit in it.
   if (!document.is_object() || !document.contains("buffers") || !document["buffers"].is_array() ||
       document["buffers"].empty()) {
@@ -509,10 +507,20 @@ void CheckGlb(const fs::path& path, bool allow_outside_files) {
   const double claimed = buffer["byteLength"].get<double>();
   if (claimed > static_cast<double>(bin_bytes)) {
     std::ostringstream message;
-    message << path.string() << ": buffers[0].byteLength = " << claimed << ": more than the " << bin_bytes
+    message << name << ": buffers[0].byteLength = " << claimed << ": more than the " << bin_bytes
             << " bytes of the GLB's BIN chunk" << (has_bin ? "" : " (the file has none)");
     throw InputError(message.str());
   }
+}
+
+void CheckGlb(const fs::path& path, bool allow_outside_files) {
+  std::ifstream in(path, std::ios::binary);
+  const ReadBytes read = [&](std::uintmax_t offset, char* out, std::size_t size) {
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(offset));
+    return static_cast<bool>(in.read(out, static_cast<std::streamsize>(size)));
+  };
+  CheckGlbLayout(path.string(), path, fs::file_size(path), read, allow_outside_files, false);
 }
 
 // ---- STL -------------------------------------------------------------------------------------
@@ -551,6 +559,29 @@ void CheckStl(const fs::path& path) {
 
 }  // namespace
 
+void CheckGlbBytes(std::string_view glb, const fs::path& source, bool allow_outside_files) {
+  const ReadBytes read = [&](std::uintmax_t offset, char* out, std::size_t size) {
+    if (offset > glb.size() || size > glb.size() - offset) return false;
+    std::memcpy(out, glb.data() + offset, size);
+    return true;
+  };
+  CheckGlbLayout(source.string() + ": embedded glTF", source, glb.size(), read, allow_outside_files, true);
+}
+
+std::string PercentDecode(const std::string& uri) {
+  std::string out;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
+      out += static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += uri[i];
+    }
+  }
+  return out;
+}
+
 bool IsInsideFolder(const fs::path& file, const fs::path& folder) {
   std::error_code error;
   const fs::path resolved_file = fs::weakly_canonical(fs::absolute(file), error);
@@ -581,7 +612,7 @@ void CheckModelFiles(const fs::path& path, bool allow_outside_files) {
   }
   if (extension == ".ply" || ply_content) CheckPly(path);
   else if (extension == ".obj") CheckObj(path, allow_outside_files);
-  else if (extension == ".gltf") CheckGltfJson(path, ReadJsonFile(path, "glTF file", kMaxMaterialBytes), allow_outside_files);
+  else if (extension == ".gltf") CheckGltfJson(path.string(), path, ReadJsonFile(path, "glTF file", kMaxMaterialBytes), allow_outside_files);
   else if (extension == ".glb") CheckGlb(path, allow_outside_files);
   else if (extension == ".stl") CheckStl(path);
 }

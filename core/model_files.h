@@ -6,6 +6,8 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 namespace nook {
 
@@ -23,6 +25,15 @@ namespace nook {
 //  - unless `allow_outside_files`, every existing file referred to lies in the model's folder or
 //    below it (a missing one reads nothing).
 void CheckModelFiles(const std::filesystem::path& path, bool allow_outside_files);
+
+// The checks of a GLB file above for a GLB held in memory (a 3D Tiles b3dm's embedded glTF):
+// header and chunk lengths within `glb`, buffers[0] within its BIN chunk, no buffer read from a
+// file (assimp would look for it relative to the working directory), images beside `source`
+// (the file holding the GLB) unless `allow_outside_files`. Messages start "<source>: embedded glTF: ".
+void CheckGlbBytes(std::string_view glb, const std::filesystem::path& source, bool allow_outside_files);
+
+// A URI's %XX escapes decoded ("a%20b.jpg" -> "a b.jpg"); other characters kept.
+std::string PercentDecode(const std::string& uri);
 
 // Whether `file` lies in `folder` or below it (both resolved, symbolic links followed).
 bool IsInsideFolder(const std::filesystem::path& file, const std::filesystem::path& folder);

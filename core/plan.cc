@@ -96,10 +96,11 @@ ordered_json PlanToJson(const Plan& plan) {
                               {"offset_m", Vec(plan.proxy.offset_m)},
                               {"crs", plan.proxy.crs}};
   if (plan.proxy.allow_outside_files) out["proxy"]["allow_outside_files"] = true;
-  // Only for CityJSON, so plans of other proxies read as before.
-  if (plan.proxy.format == MeshFormat::kCityJson) {
+  // Only for CityJSON and 3D Tiles, so plans of other proxies read as before.
+  if (plan.proxy.format == MeshFormat::kCityJson || plan.proxy.format == MeshFormat::kTiles3d) {
     out["proxy"]["format"] = MeshFormatName(plan.proxy.format);
     if (!plan.proxy.lod.empty()) out["proxy"]["lod"] = plan.proxy.lod;
+    if (plan.proxy.lod_error_m) out["proxy"]["lod_error_m"] = *plan.proxy.lod_error_m;
   }
   out["camera"] = CameraToJson(plan.camera);
   const Requirements& r = plan.requirements;
@@ -168,9 +169,12 @@ Plan PlanFromJson(const json& document, const std::string& source) {
   plan.proxy.allow_outside_files = proxy.Bool("allow_outside_files", false);
   const std::string format = proxy.String("format", "auto");
   const std::optional<MeshFormat> read_format = MeshFormatFromName(format);
-  if (!read_format) proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\" or \"cityjson\"");
+  if (!read_format) {
+    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\" or \"3dtiles\"");
+  }
   plan.proxy.format = *read_format;
   plan.proxy.lod = proxy.String("lod", "");
+  plan.proxy.lod_error_m = proxy.OptionalNumber("lod_error_m");
   plan.camera = CameraFromJson(root.Child("camera"));
   const JsonReader requirements = root.Child("requirements");
   plan.requirements.gsd_m = requirements.Positive("gsd_m");

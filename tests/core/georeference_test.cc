@@ -152,6 +152,46 @@ TEST(GeoreferenceTest, CompoundCrsWithEgm96HeightsMatchCs2cs) {
   }
 }
 
+TEST(GeoreferenceTest, EcefPointsMatchCs2cs) {
+  // The Cesium 3D Tiles sample's building origin and points 100 m off it (issue #17).
+  const Eigen::Vector3d origin_ecef(1215011.9317263428, -4736309.3434217675, 4081602.0044800863);
+  const GeodeticPoint origin = GeodeticFromEcef(origin_ecef);
+  const Eigen::Vector3d expected = Cs2cs("EPSG:4978", "EPSG:4979", origin_ecef);
+  EXPECT_NEAR(origin.latitude_deg, expected.x(), 1e-9);
+  EXPECT_NEAR(origin.longitude_deg, expected.y(), 1e-9);
+  EXPECT_NEAR(origin.ellipsoidal_height_m, 0.0, 1e-3);
+  EXPECT_EQ(UtmCrs(origin.latitude_deg, origin.longitude_deg), "EPSG:32618");
+  for (const char* crs : {"EPSG:32618", "EPSG:32618+5773"}) {
+    const Eigen::Vector3d offset(447784, 4432657, 0);
+    const Georeference georeference(crs, offset);
+    for (const Eigen::Vector3d& step : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(100, 0, 0), Eigen::Vector3d(0, 100, 30)}) {
+      const Eigen::Vector3d ecef = origin_ecef + step;
+      const Eigen::Vector3d projected = Cs2cs("EPSG:4978", crs, ecef);
+      EXPECT_LT((georeference.FromEcef(ecef) + offset - projected).norm(), 1e-3) << crs << " " << step.transpose();
+    }
+  }
+  // Without a vertical datum z is the ellipsoidal height: 0 at the origin, not the EGM96 height (-33 m there).
+  EXPECT_NEAR(Georeference("EPSG:32618", {447784, 4432657, 0}).FromEcef(origin_ecef).z(), 0.0, 1e-3);
+  EXPECT_GT(Georeference("EPSG:32618+5773", {447784, 4432657, 0}).FromEcef(origin_ecef).z(), 30.0);
+}
+
+TEST(GeoreferenceTest, UtmZones) {
+  EXPECT_EQ(UtmCrs(45, 9), "EPSG:32632");
+  EXPECT_EQ(UtmCrs(45, 12), "EPSG:32633");  // a zone's western edge belongs to it
+  EXPECT_EQ(UtmCrs(-33.86, 151.21), "EPSG:32756");
+  EXPECT_EQ(UtmCrs(60.4, 5.3), "EPSG:32631");  // Bergen: the plain zone, not Norway's 32V
+  EXPECT_EQ(UtmCrs(0, -180), "EPSG:32601");
+  EXPECT_EQ(UtmCrs(0, 180), "EPSG:32660");
+  EXPECT_EQ(UtmCrs(10, 190), "EPSG:32602");  // longitudes wrap
+  EXPECT_THROW(UtmCrs(85, 0), InputError);
+  EXPECT_THROW(UtmCrs(-81, 0), InputError);
+  // The x, y of a position in a CRS, for a frame's offset: those of a Georeference placed there.
+  const Eigen::Vector2d xy = CrsHorizontalFromWgs84("EPSG:32632", 45, 9);
+  EXPECT_NEAR(xy.x(), 500000, 1e-3);
+  EXPECT_NEAR(xy.y(), 4982950.4002, 1e-3);
+  EXPECT_THROW(CrsHorizontalFromWgs84("EPSG:99999999", 45, 9), InputError);
+}
+
 TEST(GeoreferenceTest, ReportStatesAccuracyAndMissingGrids) {
   const nlohmann::json utm = Georeference("EPSG:32632", {678050, 5403815, 0}).Report();
   EXPECT_EQ(utm.at("crs"), "EPSG:32632");

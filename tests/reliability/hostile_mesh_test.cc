@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "tests/reliability/hostile.h"
 
@@ -207,6 +208,68 @@ TEST_F(HostileMeshTest, CityJsonIndicesNestingAndPolygons) {
   // Nothing to read: every polygon degenerate.
   WriteText(dir_ / "empty.city.json", CityJson({{{0, 1, 1}}}, triangle).dump());
   ExpectMeshRefused("empty.city.json", {"empty.city.json: no city object has surfaces", "1 degenerate polygons skipped"});
+}
+
+// 3D Tiles (issue #17): a tileset whose root holds `content` (a uri) or `root` keys, placed on the
+// ellipsoid at 45 N 9 E by an ECEF translation; and a b3dm around a one-triangle GLB.
+json Tileset(const json& root) {
+  json tile = {{"boundingVolume", {{"sphere", {0, 0, 0, 10}}}},
+               {"geometricError", 0},
+               {"refine", "ADD"},
+               {"transform", {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 4461971.8386, 706706.9124, 4487348.4089, 1}}};
+  tile.update(root);
+  return {{"asset", {{"version", "1.0"}}}, {"geometricError", 0}, {"root", tile}};
+}
+
+std::string B3dm(const std::string& glb) {
+  auto u32 = [](uint32_t value) { return std::string(reinterpret_cast<const char*>(&value), 4); };
+  const std::string table = "{\"BATCH_LENGTH\":0}  ";  // 28 + 20 bytes: 8-byte aligned
+  return "b3dm" + u32(1) + u32(uint32_t(28 + table.size() + glb.size())) + u32(uint32_t(table.size())) + u32(0) + u32(0) +
+         u32(0) + table + glb;
+}
+
+TEST_F(HostileMeshTest, TilesetsAndB3dmThatLie) {
+  const json triangle = json::parse(R"({"asset": {"version": "2.0"}, "buffers": [{"byteLength": 36}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "max": [1, 1, 0], "min": [0, 0, 0]}],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}], "nodes": [{"mesh": 0}],
+      "scenes": [{"nodes": [0]}], "scene": 0})");
+  const std::string b3dm = B3dm(Glb(triangle));
+  WriteText(dir_ / "t.b3dm", b3dm);
+  WriteText(dir_ / "tileset.json", Tileset({{"content", {{"uri", "t.b3dm"}}}}).dump());
+  const testing::NookResult ok = RunNookIn(dir_, "info tileset.json");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_NE(ok.output.find("triangles: 1"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("crs: EPSG:32632 (the UTM zone of the centre)"), std::string::npos) << ok.output;
+
+  // byteLength beyond the file; tables beyond byteLength (2 GiB claimed).
+  WriteText(dir_ / "cut.b3dm", b3dm.substr(0, b3dm.size() - 20));
+  WriteText(dir_ / "cut.json", Tileset({{"content", {{"uri", "cut.b3dm"}}}}).dump());
+  ExpectMeshRefused("cut.json", {"cut.json: root.content.uri \"cut.b3dm\": ", "cut.b3dm: b3dm: header byteLength " +
+                                     std::to_string(b3dm.size()) + "; the file has " + std::to_string(b3dm.size() - 20)});
+  std::string tables = b3dm;
+  const uint32_t claimed = 1u << 31;
+  std::memcpy(tables.data() + 24, &claimed, 4);
+  WriteText(dir_ / "tables.b3dm", tables);
+  WriteText(dir_ / "tables.json", Tileset({{"content", {{"uri", "tables.b3dm"}}}}).dump());
+  ExpectMeshRefused("tables.json", {"tables.b3dm: b3dm: the feature table (20 + 0 bytes) and batch table (0 + 2147483648 bytes)",
+                                    "past the header's byteLength"});
+  // A tileset that is its own external tileset; a content outside the folder (/etc/passwd).
+  WriteText(dir_ / "self.json", Tileset({{"content", {{"uri", "self.json"}}}}).dump());
+  ExpectMeshRefused("self.json", {"self.json: root.content.uri \"self.json\": refers back to",
+                                  "a cycle of external tilesets (self.json -> self.json)"});
+  WriteText(dir_ / "passwd.json", Tileset({{"content", {{"uri", "/etc/passwd"}}}}).dump());
+  ExpectMeshRefused("passwd.json", {"passwd.json: root.content.uri \"/etc/passwd\": lies outside the tileset's folder"});
+  // Each level refers twice to the next, 40 levels: 2^40 visits without the cap.
+  for (int level = 0; level < 40; ++level) {
+    const std::string next = "level" + std::to_string(level + 1) + ".json";
+    const json child = {{"boundingVolume", {{"sphere", {0, 0, 0, 1}}}}, {"geometricError", 0}, {"content", {{"uri", next}}}};
+    json tileset = Tileset({{"children", {child, child}}});
+    if (level > 0) tileset["root"].erase("transform");
+    WriteText(dir_ / ("level" + std::to_string(level) + ".json"), tileset.dump());
+  }
+  WriteText(dir_ / "level40.json", Tileset({{"content", {{"uri", "t.b3dm"}}}}).dump());
+  ExpectMeshRefused("level0.json", {"more than 10000 external tilesets followed; at most that many are read"});
 }
 
 TEST_F(HostileMeshTest, MaterialLibraryThatIsNotARegularFile) {
