@@ -48,14 +48,16 @@ OrientationReport OrientFacesOutward(Mesh* mesh, const RayCaster& caster) {
   };
   const int n = mesh->NumTriangles();
   std::vector<uint8_t> flip(n, 0);
-  // The ground keeps its winding: it is open on both sides at its edges, and where a slope runs
-  // through a building's footprint (the floor of a sloping courtyard's arcade, under its wings)
-  // every sample of a ground face can be closed above while rays escape under the ground.
+  // The ground is open on both sides at its edges: where a slope runs through a building's
+  // footprint (the floor of a sloping courtyard's arcade, under its wings) every sample of a
+  // ground face can be closed above while rays escape under the ground. So the terrain is turned
+  // round as a whole or not at all: only when more of it is open below than above (a closed
+  // building's floor wound inwards is "terrain" too in a scene of one building).
   const Terrain terrain = DetectTerrain(*mesh);
   tbb::parallel_for(tbb::blocked_range<int>(0, n, 256), [&](const tbb::blocked_range<int>& range) {
     for (int t = range.begin(); t != range.end(); ++t) {
       const Eigen::Vector3d normal = mesh->FaceNormal(t);
-      if (normal.isZero() || terrain.mask[t]) continue;
+      if (normal.isZero()) continue;
       Eigen::Vector3d a, b, c;
       mesh->TriangleCorners(t, &a, &b, &c);
       // The centroid and a point towards each corner: a face partly inside another still shows.
@@ -65,9 +67,16 @@ OrientationReport OrientFacesOutward(Mesh* mesh, const RayCaster& caster) {
       if (side_open(points, -normal)) flip[t] = 1;
     }
   });
+  double terrain_area = 0.0, terrain_flip_area = 0.0;
+  for (int t = 0; t < n; ++t) {
+    if (!terrain.mask[t]) continue;
+    terrain_area += mesh->TriangleArea(t);
+    if (flip[t]) terrain_flip_area += mesh->TriangleArea(t);
+  }
+  const bool keep_terrain = terrain_flip_area <= 0.5 * terrain_area;
   OrientationReport report;
   for (int t = 0; t < n; ++t) {
-    if (!flip[t]) continue;
+    if (!flip[t] || (keep_terrain && terrain.mask[t])) continue;
     std::swap(mesh->triangles[t][1], mesh->triangles[t][2]);
     ++report.flipped;
     report.flipped_area_m2 += mesh->TriangleArea(t);

@@ -8,8 +8,9 @@
 // side is: from a few points on the face, rays over the hemisphere of each side (a Fibonacci
 // sphere) either all hit the model or some escape. Faces open on both sides (a free-standing
 // wall, the ground) and faces closed on both sides (inside a solid) keep their winding, and so
-// does the terrain (core/terrain.h): where a slope runs through a building, rays from under the
-// ground escape below it while the face's samples above are closed.
+// does the terrain (core/terrain.h) unless most of its area is open only below: where a slope
+// runs through a building, rays from under the ground escape below it while the samples of the
+// faces inside are closed above.
 #pragma once
 
 #include <vector>

@@ -344,8 +344,13 @@ class GapFiller {
       auto fail = [&failures](UnreachableReason reason) { ++failures[static_cast<int>(reason)]; };
       Eigen::Vector3d t1, t2;
       Tangents(patch.normal, &t1, &t2);
-      for (const Eigen::Vector3d& aim_m : patch.aims_m) {
+      // What the centre aim found: the patch is reported beyond reach when its centre is (its
+      // ends may still yield a shot, which is what the other aims are for).
+      bool centre_reached = false;
+      std::array<int, 4> centre_failures{};
+      for (size_t aim = 0; aim < patch.aims_m.size(); ++aim) {
         if (candidates.size() > candidates_before) break;  // an aim that yields is enough
+        const Eigen::Vector3d& aim_m = patch.aims_m[aim];
         for (double tilt_deg : options_.tilts_deg) {
           const double tilt = DegToRad(tilt_deg);
           const int turns = tilt_deg == 0.0 ? 1 : options_.directions_per_tilt;
@@ -447,16 +452,20 @@ class GapFiller {
             }
           }
         }
+        if (aim == 0) {
+          centre_reached = candidates.size() > candidates_before;
+          centre_failures = failures;
+        }
       }  // aims
-      if (candidates.size() == candidates_before) {
+      if (!centre_reached) {
         UnreachablePatch unreachable;
         unreachable.aim_m = patch.aim_m;
         unreachable.normal = patch.normal;
         unreachable.area_m2 = patch.area_m2;
         unreachable.object = patch.object;
         int worst = 0;
-        for (int r = 1; r < static_cast<int>(failures.size()); ++r) {
-          if (failures[r] > failures[worst]) worst = r;
+        for (int r = 1; r < static_cast<int>(centre_failures.size()); ++r) {
+          if (centre_failures[r] > centre_failures[worst]) worst = r;
         }
         unreachable.reason = static_cast<UnreachableReason>(worst);
         unreachable_.push_back(unreachable);

@@ -37,6 +37,9 @@ class LocalSlurm {
                               "') 2>/dev/null; true",
                           &output);
     }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the daemons let go of their files
+    std::error_code error;
+    fs::remove_all(dir_, error);
   }
 
   // Empty when the cluster is up, else why it is not.
@@ -92,7 +95,11 @@ class LocalSlurm {
 
 TEST(SlurmArray, MergedShardsAreTheBytesOfOneProcess) {
   const fs::path dir = testing::MakeTempDir("slurm_array");
-  LocalSlurm slurm(dir / "slurm");
+  // slurmd's step sockets live in its spool folder and a Unix socket path has at most 108 bytes:
+  // the cluster's state goes to a short folder of its own.
+  const fs::path state = fs::temp_directory_path() / ("nook-slurm-" + std::to_string(getpid()));
+  fs::remove_all(state);
+  LocalSlurm slurm(state);
   const std::string why = slurm.Start();
   if (!why.empty()) GTEST_SKIP() << "no local Slurm: " << why;
 
