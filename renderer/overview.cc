@@ -30,7 +30,11 @@ int WriteContactSheet(const std::vector<fs::path>& images, const fs::path& out, 
   std::vector<cv::Mat> thumbnails;
   std::vector<std::string> captions;
   int thumb_height = 0;
-  for (const fs::path& path : images) {
+  // Every k-th image of a large set, evenly spread: a district's 10,000 photos would make a sheet
+  // past JPEG's 65,535 px and hold gigabytes of thumbnails.
+  const size_t step = (images.size() + kMaxContactSheetThumbnails - 1) / kMaxContactSheetThumbnails;
+  for (size_t k = 0; k < images.size(); k += std::max<size_t>(1, step)) {
+    const fs::path& path = images[k];
     cv::Mat image = cv::imread(path.string(), cv::IMREAD_REDUCED_COLOR_4);
     if (image.empty()) continue;
     cv::Mat thumbnail;

@@ -11,8 +11,12 @@
 
 namespace nook {
 
-// Grid of thumbnails (`thumb_width_px` wide, captioned by file stem) of the images that exist;
-// JPEG written atomically. Returns the number of thumbnails.
+// At most this many thumbnails on a contact sheet (50 rows of 8).
+inline constexpr size_t kMaxContactSheetThumbnails = 400;
+
+// Grid of thumbnails (`thumb_width_px` wide, captioned by file stem) of the images that exist,
+// every k-th of them where there are more than kMaxContactSheetThumbnails; JPEG written
+// atomically. Returns the number of thumbnails.
 int WriteContactSheet(const std::vector<std::filesystem::path>& images, const std::filesystem::path& out,
                       int thumb_width_px = 192, int columns = 8);
 
