@@ -10,6 +10,7 @@
 #include "core/mesh_io.h"
 #include "core/mission.h"
 #include "core/ray_caster.h"
+#include "tests/load_error.h"
 #include "tests/test_support.h"
 
 namespace nook {
@@ -59,12 +60,7 @@ double GroupArea(const Mesh& mesh, const std::string& group) {
 double TotalArea(const Mesh& mesh) { return ComputeMeshStatistics(mesh).area_m2; }
 
 std::string LoadError(const fs::path& path, const MeshLoadOptions& options = {}) {
-  try {
-    LoadMesh(path, options);
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(no error)";
+  return testing::LoadErrorOf([&] { LoadMesh(path, options); });
 }
 
 TEST(CityJsonTest, UnitCubeSolidWithTransform) {
@@ -308,12 +304,7 @@ json MissionOn(const json& proxy) {
 }
 
 std::string MissionError(const fs::path& path) {
-  try {
-    LoadMission(path);
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(no error)";
+  return testing::LoadErrorOf([&] { LoadMission(path); });
 }
 
 TEST(CityJsonTest, MissionTakesTheGeoreferenceFromTheFile) {

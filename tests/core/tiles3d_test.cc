@@ -17,6 +17,7 @@
 #include "core/mission.h"
 #include "core/plan.h"
 #include "core/tile_formats.h"
+#include "tests/load_error.h"
 #include "tests/test_support.h"
 
 namespace nook {
@@ -102,12 +103,7 @@ json Tileset(const json& tile, const std::string& version = "1.0") {
 }
 
 std::string LoadError(const fs::path& path, const MeshLoadOptions& options = {}) {
-  try {
-    LoadMesh(path, options);
-  } catch (const InputError& error) {
-    return error.what();
-  }
-  return "(no error)";
+  return testing::LoadErrorOf([&] { LoadMesh(path, options); });
 }
 
 // The glTF triangle (glTF y up, before the node's translation [10, 0, 0]).
@@ -352,12 +348,7 @@ TEST(Tiles3dTest, MissionTakesCrsAndOffsetFromTheTileset) {
     json changed = mission;
     changed["proxy"] = proxy;
     WriteJson(dir / "bad.json", changed);
-    try {
-      LoadMission(dir / "bad.json");
-    } catch (const InputError& error) {
-      return std::string(error.what());
-    }
-    return std::string("(no error)");
+    return testing::LoadErrorOf([&] { LoadMission(dir / "bad.json"); });
   };
   EXPECT_NE(error_of({{"path", "tileset.json"}, {"up", "y"}}).find("proxy.up: does not apply to a 3D Tiles proxy"), std::string::npos);
   EXPECT_NE(error_of({{"path", "tileset.json"}, {"lod_error_m", -1}}).find("proxy.lod_error_m = -1: must be >= 0"), std::string::npos);

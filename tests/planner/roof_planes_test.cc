@@ -36,6 +36,18 @@ planner::StripGeometry Geometry() {
   return planner::StripGeometry::Make(camera, requirements, camera.DistanceForGsd(kGsd));
 }
 
+// The 30 x 20 m house as one body with `top`, planned.
+Plan PlanHouseWithTop(const Mesh& mesh, const std::string& dir) {
+  const RayCaster caster(mesh);
+  const json objects = json::array({{{"type", "body"},
+                                     {"footprint_m", {{0, 0}, {30, 0}, {30, 20}, {0, 20}}},
+                                     {"z_min_m", 0},
+                                     {"z_max_m", 16},
+                                     {"top", true}}});
+  const Mission mission = testing::WriteMission(testing::MakeTempDir(dir), mesh, objects, kGsd);
+  return planner::PlanMission(mission, mesh, caster);
+}
+
 TEST(RoofPlanes, GabledRoofHasTwoPlanesAtItsSlope) {
   const Mesh mesh = GabledHouse();
   const std::vector<planner::RoofPlane> planes =
@@ -73,14 +85,7 @@ TEST(RoofPlanes, FlatRoofAndDomeAreNoPlanes) {
 
 TEST(RoofPlanes, BodyWithTopLooksAtEachRoofPlaneAlongItsNormal) {
   const Mesh mesh = GabledHouse();
-  const RayCaster caster(mesh);
-  const json objects = json::array({{{"type", "body"},
-                                     {"footprint_m", {{0, 0}, {30, 0}, {30, 20}, {0, 20}}},
-                                     {"z_min_m", 0},
-                                     {"z_max_m", 16},
-                                     {"top", true}}});
-  const Mission mission = testing::WriteMission(testing::MakeTempDir("planner_roof"), mesh, objects, kGsd);
-  const Plan plan = planner::PlanMission(mission, mesh, caster);
+  const Plan plan = PlanHouseWithTop(mesh, "planner_roof");
   const double d = Geometry().stand_off_m;
   const double sin_slope = std::sin(kSlopeDeg * M_PI / 180.0), cos_slope = std::cos(kSlopeDeg * M_PI / 180.0);
   int roof = 0, nadir_over_roof = 0;
@@ -112,14 +117,7 @@ TEST(RoofPlanes, HippedRoofStripsLookAlongTheirOwnPlaneNormal) {
   testing::AddQuad(&mesh, {30, 20, 8}, {0, 20, 8}, {10, 10, ridge}, {20, 10, ridge});  // north
   testing::AddTriangle(&mesh, {0, 20, 8}, {0, 0, 8}, {10, 10, ridge});                 // west hip
   testing::AddTriangle(&mesh, {30, 0, 8}, {30, 20, 8}, {20, 10, ridge});               // east hip
-  const RayCaster caster(mesh);
-  const json objects = json::array({{{"type", "body"},
-                                     {"footprint_m", {{0, 0}, {30, 0}, {30, 20}, {0, 20}}},
-                                     {"z_min_m", 0},
-                                     {"z_max_m", 16},
-                                     {"top", true}}});
-  const Mission mission = testing::WriteMission(testing::MakeTempDir("planner_hipped"), mesh, objects, kGsd);
-  const Plan plan = planner::PlanMission(mission, mesh, caster);
+  const Plan plan = PlanHouseWithTop(mesh, "planner_hipped");
   const double s = std::sin(kHipSlopeDeg * M_PI / 180.0), c = std::cos(kHipSlopeDeg * M_PI / 180.0);
   const Eigen::Vector3d normals[] = {{0, -s, c}, {0, s, c}, {-s, 0, c}, {s, 0, c}};
   int roof = 0;
