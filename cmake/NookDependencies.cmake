@@ -9,6 +9,15 @@ find_package(CLI11 REQUIRED)
 find_package(PROJ REQUIRED CONFIG)
 find_package(Threads REQUIRED)
 find_package(exiv2 REQUIRED CONFIG)  # EXIF/XMP of rendered photos
+find_package(GDAL REQUIRED)  # GeoTIFF: DEM terrain proxies (core), DOM/facade images (ortho)
+# OSGB tile sets (DJI Terra, ContextCapture): OpenSceneGraph reads them with its osgb plugin.
+find_package(OpenSceneGraph 3.6 REQUIRED COMPONENTS osgDB)
+add_library(nook_openscenegraph INTERFACE)
+target_include_directories(nook_openscenegraph SYSTEM INTERFACE ${OPENSCENEGRAPH_INCLUDE_DIRS})
+target_link_libraries(nook_openscenegraph INTERFACE ${OPENSCENEGRAPH_LIBRARIES})
+# Point cloud -> proxy surface (alpha wrapping, Poisson, advancing front): CGAL 5.5, header-only.
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)
+find_package(CGAL 5.5 REQUIRED)
 
 # OpenCV: Debian's split packages ship no OpenCVConfig.cmake (only the libopencv-dev meta-package
 # does, and it pulls in VTK and Qt), so link the three modules by name.

@@ -4,5 +4,5 @@ file(GLOB NOOK_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 nook_add_library(core
   SOURCES ${NOOK_CORE_SOURCES}
   PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE_DEPS assimp::assimp embree TBB::tbb PROJ::proj Threads::Threads)
+  PRIVATE_DEPS assimp::assimp embree TBB::tbb PROJ::proj Threads::Threads GDAL::GDAL nook_openscenegraph CGAL::CGAL)
 target_compile_definitions(nook_core PRIVATE NOOK_VERSION="${PROJECT_VERSION}")

@@ -11,7 +11,9 @@ packages=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-stitching-dev
   libassimp-dev libeigen3-dev
   libproj-dev proj-bin proj-data   # georeference (cs2cs for tests)
-  libgdal-dev gdal-bin             # GeoTIFF, OGR checks in tests
+  libgdal-dev gdal-bin             # GeoTIFF, OGR checks in tests; DEM terrain proxies
+  libopenscenegraph-dev openscenegraph   # OSGB tile sets (the osgb plugin is in openscenegraph)
+  libcgal-dev                      # point cloud -> proxy surface (alpha wrap, Poisson, advancing front)
   nlohmann-json3-dev libcli11-dev libzip-dev
   libexiv2-dev                     # EXIF GPS + DJI XMP in rendered JPEGs
   libgtest-dev libgmock-dev
