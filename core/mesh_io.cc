@@ -5,6 +5,7 @@
 #include <tuple>
 
 #include "core/cityjson.h"
+#include "core/dem_terrain.h"
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/scene_import.h"
@@ -19,12 +20,14 @@ const char* MeshFormatName(MeshFormat format) {
     case MeshFormat::kAssimp: return "assimp";
     case MeshFormat::kCityJson: return "cityjson";
     case MeshFormat::kTiles3d: return "3dtiles";
+    case MeshFormat::kDem: return "dem";
   }
   return "?";
 }
 
 std::optional<MeshFormat> MeshFormatFromName(const std::string& name) {
-  for (MeshFormat format : {MeshFormat::kAuto, MeshFormat::kAssimp, MeshFormat::kCityJson, MeshFormat::kTiles3d}) {
+  for (MeshFormat format :
+       {MeshFormat::kAuto, MeshFormat::kAssimp, MeshFormat::kCityJson, MeshFormat::kTiles3d, MeshFormat::kDem}) {
     if (name == MeshFormatName(format)) return format;
   }
   return std::nullopt;
@@ -33,11 +36,69 @@ std::optional<MeshFormat> MeshFormatFromName(const std::string& name) {
 MeshFormat ResolveMeshFormat(const fs::path& path, MeshFormat format) {
   if (format != MeshFormat::kAuto) return format;
   if (IsCityJsonFile(path)) return MeshFormat::kCityJson;
+  if (IsDemFileName(path)) return MeshFormat::kDem;
   return Is3dTilesFile(path) ? MeshFormat::kTiles3d : MeshFormat::kAssimp;
 }
 
+namespace {
+
+Mesh LoadDem(const fs::path& path, const MeshLoadOptions& options) {
+  DemTerrainOptions dem;
+  dem.crs = options.crs;
+  dem.offset_m = options.offset_m;
+  dem.resolution_m = options.resolution_m;
+  if (options.extent_m) {
+    const std::array<double, 4>& e = *options.extent_m;
+    dem.extent = DemExtent{e[0], e[1], e[2], e[3]};
+  }
+  DemTerrainReport report;
+  Mesh mesh = LoadDemTerrain(path, dem, &report);
+  NOOK_LOG(kInfo) << report.BriefReport();
+  // A DEM read as the proxy is not terrain by name: a DSM holds the roofs it was made for, which
+  // the terrain rule of core/terrain.h tells from the ground.
+  for (std::string& group : mesh.groups) group = path.stem().string();
+  return mesh;
+}
+
+Mesh LoadProxyModel(const fs::path& path, const MeshLoadOptions& options);
+
+}  // namespace
+
+void MergeTerrain(const TerrainSource& terrain, const std::string& crs, const Eigen::Vector3d& offset_m, Mesh* mesh) {
+  const std::string field = "proxy.terrain.path";
+  if (crs.empty()) {
+    throw InputError(field + ": a DEM merged as ground needs the proxy's CRS (proxy.crs) to place it");
+  }
+  Eigen::Vector3d lo, hi;
+  MeshBounds(*mesh, &lo, &hi);
+  DemTerrainOptions dem;
+  dem.crs = crs;
+  dem.offset_m = offset_m;
+  dem.resolution_m = terrain.resolution_m;
+  dem.extent = DemExtent{lo.x() + offset_m.x() - terrain.margin_m, lo.y() + offset_m.y() - terrain.margin_m,
+                         hi.x() + offset_m.x() + terrain.margin_m, hi.y() + offset_m.y() + terrain.margin_m};
+  DemTerrainReport report;
+  Mesh ground;
+  try {
+    ground = LoadDemTerrain(terrain.path, dem, &report);
+  } catch (const InputError& error) {
+    throw InputError(field + ": " + error.what());
+  }
+  NOOK_LOG(kInfo) << "terrain: " << report.BriefReport();
+  AppendMesh(ground, mesh);
+}
+
 Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
+  Mesh mesh = LoadProxyModel(path, options);
+  if (options.terrain) MergeTerrain(*options.terrain, options.crs, options.offset_m.value_or(Eigen::Vector3d::Zero()), &mesh);
+  return mesh;
+}
+
+namespace {
+
+Mesh LoadProxyModel(const fs::path& path, const MeshLoadOptions& options) {
   const MeshFormat format = ResolveMeshFormat(path, options.format);
+  if (format == MeshFormat::kDem) return LoadDem(path, options);
   if (format == MeshFormat::kCityJson) {
     CityJsonReport report;
     Mesh mesh = LoadCityJson(path, options, &report);
@@ -74,6 +135,8 @@ Mesh LoadMesh(const fs::path& path, const MeshLoadOptions& options) {
   PlaceVertices(scene.positions_in_frame, options.orient_outward, path.filename().string(), &mesh);
   return std::move(mesh);
 }
+
+}  // namespace
 
 void MeshBounds(const Mesh& mesh, Eigen::Vector3d* min_m, Eigen::Vector3d* max_m) {
   Eigen::Vector3f lo = Eigen::Vector3f::Constant(INFINITY), hi = -lo;

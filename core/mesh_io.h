@@ -1,8 +1,10 @@
 // Loading proxy models: with assimp (OBJ/MTL, PLY, glTF/GLB, FBX, DAE, STL, 3DS, IFC 2x3, ...), as
-// CityJSON (core/cityjson.h) or as a 3D Tiles tileset (core/tiles3d.h).
+// CityJSON (core/cityjson.h), as a 3D Tiles tileset (core/tiles3d.h) or as a DEM raster
+// (core/dem_terrain.h); and a DEM merged with any of them as its ground (proxy.terrain).
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -18,12 +20,22 @@ enum class MeshFormat {
   kAssimp,
   kCityJson,
   kTiles3d,
+  kDem,       // a DEM/DSM raster (GeoTIFF, ...): auto for .tif, .tiff, .asc, .img, .vrt
 };
-const char* MeshFormatName(MeshFormat format);  // "auto", "assimp", "cityjson", "3dtiles"
+const char* MeshFormatName(MeshFormat format);  // "auto", "assimp", "cityjson", "3dtiles", "dem"
 // The format of that name; std::nullopt for any other name.
 std::optional<MeshFormat> MeshFormatFromName(const std::string& name);
 // kAuto resolved by the file (throws nook::InputError when it is not a regular file); others as given.
 MeshFormat ResolveMeshFormat(const std::filesystem::path& path, MeshFormat format);
+
+// proxy.terrain: a DEM triangulated within the proxy's bounds grown by margin_m and merged with
+// the proxy as its ground (group kTerrainGroup of core/terrain.h: an obstacle, the ground of the
+// AGL rule, context for the evaluation unless asked for). Needs the proxy's CRS.
+struct TerrainSource {
+  std::filesystem::path path;
+  double resolution_m = 0.0;  // grid step; 0 = the DEM's pixel
+  double margin_m = 50.0;     // beyond the proxy's horizontal bounds
+};
 
 struct MeshLoadOptions {
   char up = 'z';            // the file's up axis: 'z' (kept) or 'y' (rotated to Z up: (x,y,z) -> (x,-z,y))
@@ -49,11 +61,19 @@ struct MeshLoadOptions {
   // 3D Tiles only: stop descending at tiles whose geometricError is at most this (proxy.lod_error_m);
   // absent: the finest level (the leaves).
   std::optional<double> lod_error_m;
+  // DEM only (core/dem_terrain.h): the grid step in metres (proxy.resolution_m; 0 = the DEM's
+  // pixel) and the rectangle of the CRS kept, min x, min y, max x, max y (proxy.extent_m; absent:
+  // the whole DEM).
+  double resolution_m = 0.0;
+  std::optional<std::array<double, 4>> extent_m;
+  // Any format: a DEM merged as ground (needs `crs`).
+  std::optional<TerrainSource> terrain;
 };
 
 // Loads a proxy model: a CityJSON file (options.format, ResolveMeshFormat) with LoadCityJson
-// (core/cityjson.h), a 3D Tiles tileset with LoadTiles3d (core/tiles3d.h), logging their brief
-// reports; any other with assimp, as follows.
+// (core/cityjson.h), a 3D Tiles tileset with LoadTiles3d (core/tiles3d.h), a DEM with
+// LoadDemTerrain (core/dem_terrain.h), logging their brief reports; any other with assimp, as
+// follows. Then options.terrain, when given, is merged (MergeTerrain).
 // Loads every triangle of every mesh in the file, applying node transforms, `up` and
 // `unit_scale`. Groups: the name of the node holding each mesh (OBJ `g`/`o`), else the mesh name.
 // Texture paths are resolved against the model's folder (names with spaces kept whole);
@@ -64,6 +84,11 @@ struct MeshLoadOptions {
 // core/model_files.h, has a face of 0 or more than kMaxPolygonCorners corners, is in a format or
 // version assimp cannot read (e.g. IFC4), or holds no triangles.
 Mesh LoadMesh(const std::filesystem::path& path, const MeshLoadOptions& options = {});
+
+// Appends the DEM `terrain` within the mesh's horizontal bounds grown by terrain.margin_m, in
+// `crs` less `offset_m` (the proxy frame), to `mesh`. Throws nook::InputError starting with
+// "proxy.terrain" when `crs` is empty, the DEM does not overlap, or its reader refuses it.
+void MergeTerrain(const TerrainSource& terrain, const std::string& crs, const Eigen::Vector3d& offset_m, Mesh* mesh);
 
 // Counts of a mesh's quality problems and extents (nook info).
 struct MeshStatistics {

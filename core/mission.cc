@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "core/cityjson.h"
+#include "core/dem_terrain.h"
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/georeference.h"
@@ -322,9 +323,58 @@ void ReadTiles3dProxy(const JsonReader& proxy, ProxySpec* spec) {
   if (!proxy.Has("offset_m")) spec->offset_m = header.default_offset_m;
 }
 
+// A DEM proxy's keys: its grid step and extent, no up axis, unit scale or LoD, and its
+// georeference from the raster where the mission gives none (its CRS, its centre rounded).
+void ReadDemProxy(const JsonReader& proxy, ProxySpec* spec) {
+  for (const char* key : {"up", "unit_scale", "lod"}) {
+    if (proxy.Has(key)) proxy.FailAt(key, "does not apply to a DEM proxy (heights in its CRS): leave it out");
+  }
+  if (proxy.Has("resolution_m")) {
+    spec->resolution_m = proxy.Number("resolution_m");
+    if (!(spec->resolution_m >= 0)) proxy.FailAt("resolution_m", "must be >= 0 (0 = the DEM's pixel)");
+  }
+  if (proxy.Has("extent")) {
+    const std::vector<double> e = proxy.NumberList("extent");
+    if (e.size() != 4 || !(e[0] < e[2]) || !(e[1] < e[3])) {
+      proxy.FailAt("extent", "must be [min_x, min_y, max_x, max_y] in proxy.crs, min below max");
+    }
+    spec->extent = std::array<double, 4>{e[0], e[1], e[2], e[3]};
+  }
+  DemFrame frame;
+  try {
+    frame = ReadDemFrame(spec->path, spec->crs);
+  } catch (const InputError& error) {
+    proxy.FailAt(proxy.Has("crs") ? "crs" : "path", error.what());
+  }
+  if (!proxy.Has("crs")) spec->crs = frame.crs;
+  if (!proxy.Has("offset_m")) spec->offset_m = frame.default_offset_m;
+}
+
+// proxy.terrain: a DEM merged as ground, in the proxy's CRS.
+TerrainSource ReadTerrain(const JsonReader& terrain, const fs::path& mission_dir, const ProxySpec& spec) {
+  terrain.ExpectOnlyKeys({"path", "resolution_m", "margin_m"});
+  TerrainSource source;
+  const std::string relative = terrain.String("path");
+  source.path = (fs::path(relative).is_absolute() ? fs::path(relative) : mission_dir / relative).lexically_normal();
+  if (!fs::exists(source.path)) terrain.FailAt("path", "DEM file not found: " + source.path.string());
+  source.resolution_m = terrain.Number("resolution_m", 0.0);
+  if (!(source.resolution_m >= 0)) terrain.FailAt("resolution_m", "must be >= 0 (0 = the DEM's pixel)");
+  source.margin_m = terrain.Number("margin_m", source.margin_m);
+  if (!(source.margin_m >= 0)) terrain.FailAt("margin_m", "must be >= 0");
+  if (spec.crs.empty()) {
+    terrain.Fail("a DEM merged as ground needs the proxy's CRS: give proxy.crs (and proxy.offset_m) so the DEM can be placed");
+  }
+  try {
+    (void)ReadDemFrame(source.path, spec.crs);
+  } catch (const InputError& error) {
+    terrain.FailAt("path", error.what());
+  }
+  return source;
+}
+
 ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
-  proxy.ExpectOnlyKeys(
-      {"path", "format", "lod", "lod_error_m", "up", "unit_scale", "offset_m", "crs", "allow_outside_files"});
+  proxy.ExpectOnlyKeys({"path", "format", "lod", "lod_error_m", "up", "unit_scale", "offset_m", "crs",
+                        "allow_outside_files", "resolution_m", "extent", "terrain"});
   ProxySpec spec;
   const std::string relative = proxy.String("path");
   if (relative.empty()) proxy.FailAt("path", "must not be empty");
@@ -340,7 +390,7 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
   const std::string format = proxy.String("format", "auto");
   const std::optional<MeshFormat> requested = MeshFormatFromName(format);
   if (!requested) {
-    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\" or \"3dtiles\"");
+    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\" or \"dem\"");
   }
   try {
     spec.format = ResolveMeshFormat(spec.path, *requested);
@@ -364,14 +414,25 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
     proxy.FailAt("lod_error_m", "applies to 3D Tiles proxies; " + spec.path.filename().string() + " is read as " +
                                     MeshFormatName(spec.format));
   }
+  if (spec.format != MeshFormat::kDem) {
+    for (const char* key : {"resolution_m", "extent"}) {
+      if (proxy.Has(key)) {
+        proxy.FailAt(key, std::string("applies to DEM proxies; ") + spec.path.filename().string() + " is read as " +
+                              MeshFormatName(spec.format) + " (proxy.terrain merges a DEM as ground)");
+      }
+    }
+  }
   if (spec.format == MeshFormat::kCityJson) {
     ReadCityJsonProxy(proxy, &spec);
   } else if (spec.format == MeshFormat::kTiles3d) {
     ReadTiles3dProxy(proxy, &spec);
+  } else if (spec.format == MeshFormat::kDem) {
+    ReadDemProxy(proxy, &spec);
   } else if (proxy.Has("lod")) {
     proxy.FailAt("lod", "applies to CityJSON proxies; " + spec.path.filename().string() + " is read by assimp" +
                             (format == "auto" ? " (proxy.format \"auto\": not a .city.json, nor .json of \"type\": \"CityJSON\")" : ""));
   }
+  if (proxy.Has("terrain")) spec.terrain = ReadTerrain(proxy.Child("terrain"), mission_dir, spec);
   return spec;
 }
 

@@ -41,6 +41,12 @@ struct ProxySpec {
   // Textures, MTL libraries and glTF buffers outside the model's folder are refused unless this
   // is true (proxy.allow_outside_files): a model must not read /etc/passwd as vertex data.
   bool allow_outside_files = false;
+  // DEM proxies: the grid step (proxy.resolution_m; 0 = the DEM's pixel) and the rectangle of the
+  // CRS kept (proxy.extent: min x, min y, max x, max y; absent: the whole DEM).
+  double resolution_m = 0.0;
+  std::optional<std::array<double, 4>> extent;
+  // Any proxy: a DEM merged as its ground (proxy.terrain: {path, resolution_m, margin_m}).
+  std::optional<TerrainSource> terrain;
   // The options LoadMesh reads this proxy with.
   MeshLoadOptions LoadOptions() const {
     MeshLoadOptions options;
@@ -52,6 +58,9 @@ struct ProxySpec {
     options.offset_m = offset_m;
     options.crs = crs;
     options.lod_error_m = lod_error_m;
+    options.resolution_m = resolution_m;
+    options.extent_m = extent;
+    options.terrain = terrain;
     return options;
   }
 };

@@ -96,11 +96,18 @@ ordered_json PlanToJson(const Plan& plan) {
                               {"offset_m", Vec(plan.proxy.offset_m)},
                               {"crs", plan.proxy.crs}};
   if (plan.proxy.allow_outside_files) out["proxy"]["allow_outside_files"] = true;
-  // Only for CityJSON and 3D Tiles, so plans of other proxies read as before.
-  if (plan.proxy.format == MeshFormat::kCityJson || plan.proxy.format == MeshFormat::kTiles3d) {
+  // Only for the readers other than assimp, so plans of other proxies read as before.
+  if (plan.proxy.format != MeshFormat::kAssimp && plan.proxy.format != MeshFormat::kAuto) {
     out["proxy"]["format"] = MeshFormatName(plan.proxy.format);
     if (!plan.proxy.lod.empty()) out["proxy"]["lod"] = plan.proxy.lod;
     if (plan.proxy.lod_error_m) out["proxy"]["lod_error_m"] = *plan.proxy.lod_error_m;
+    if (plan.proxy.resolution_m > 0) out["proxy"]["resolution_m"] = plan.proxy.resolution_m;
+    if (plan.proxy.extent) out["proxy"]["extent"] = *plan.proxy.extent;
+  }
+  if (plan.proxy.terrain) {
+    out["proxy"]["terrain"] = ordered_json{{"path", plan.proxy.terrain->path.string()},
+                                           {"resolution_m", plan.proxy.terrain->resolution_m},
+                                           {"margin_m", plan.proxy.terrain->margin_m}};
   }
   out["camera"] = CameraToJson(plan.camera);
   const Requirements& r = plan.requirements;
@@ -170,11 +177,25 @@ Plan PlanFromJson(const json& document, const std::string& source) {
   const std::string format = proxy.String("format", "auto");
   const std::optional<MeshFormat> read_format = MeshFormatFromName(format);
   if (!read_format) {
-    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\" or \"3dtiles\"");
+    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\" or \"dem\"");
   }
   plan.proxy.format = *read_format;
   plan.proxy.lod = proxy.String("lod", "");
   plan.proxy.lod_error_m = proxy.OptionalNumber("lod_error_m");
+  plan.proxy.resolution_m = proxy.Number("resolution_m", 0.0);
+  if (proxy.Has("extent")) {
+    const std::vector<double> e = proxy.NumberList("extent");
+    if (e.size() != 4) proxy.FailAt("extent", "must be [min_x, min_y, max_x, max_y]");
+    plan.proxy.extent = std::array<double, 4>{e[0], e[1], e[2], e[3]};
+  }
+  if (proxy.Has("terrain")) {
+    const JsonReader terrain = proxy.Child("terrain");
+    TerrainSource source;
+    source.path = terrain.String("path");
+    source.resolution_m = terrain.Number("resolution_m", 0.0);
+    source.margin_m = terrain.Number("margin_m", source.margin_m);
+    plan.proxy.terrain = source;
+  }
   plan.camera = CameraFromJson(root.Child("camera"));
   const JsonReader requirements = root.Child("requirements");
   plan.requirements.gsd_m = requirements.Positive("gsd_m");
@@ -249,6 +270,9 @@ Plan ReadPlan(const fs::path& path) {
   Plan plan = PlanFromJson(document, path.string());
   // A relative proxy path is relative to the plan file (hand-edited plans).
   if (plan.proxy.path.is_relative()) plan.proxy.path = (path.parent_path() / plan.proxy.path).lexically_normal();
+  if (plan.proxy.terrain && plan.proxy.terrain->path.is_relative()) {
+    plan.proxy.terrain->path = (path.parent_path() / plan.proxy.terrain->path).lexically_normal();
+  }
   return plan;
 }
 

@@ -59,8 +59,19 @@ Terrain DetectTerrain(const Mesh& mesh, const TerrainOptions& options) {
       piece.hi = piece.hi.cwiseMax(p);
     }
   }
+  const auto named = std::find(mesh.groups.begin(), mesh.groups.end(), std::string(kTerrainGroup));
+  const int terrain_group = named == mesh.groups.end() ? -1 : static_cast<int>(named - mesh.groups.begin());
   std::unordered_map<int, bool> is_terrain;
+  if (terrain_group >= 0) {
+    for (int t = 0; t < n; ++t) {
+      if (up[t] && mesh.triangle_group[t] == terrain_group) is_terrain[pieces.Find(t)] = true;
+    }
+  }
   for (const auto& [root, piece] : bounds) {
+    if (is_terrain[root]) {
+      ++terrain.pieces;
+      continue;
+    }
     const double extent = std::max(piece.hi.x() - piece.lo.x(), piece.hi.y() - piece.lo.y());
     const bool at_base = piece.lo.z() - lo.z() <= options.base_tolerance_m;
     is_terrain[root] = at_base && extent >= options.min_extent_fraction * scene_extent;

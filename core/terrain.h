@@ -2,6 +2,10 @@
 // the street surface of a city model). It is context for the evaluation, not a target, unless an
 // object or evaluation.target asks for it (docs/evaluation.md "Target surface").
 //
+// Terrain that a reader knows to be terrain (a DEM, core/dem_terrain.h) is in the group named
+// kTerrainGroup: its up-facing triangles are terrain whatever the rule below says (a building
+// whose floor lies below the DEM would otherwise be the base of the scene).
+//
 // Rule: triangles that face up (normal within terrain_max_slope_deg of +Z) are joined into
 // connected pieces over shared corners (corners welded at 1 mm, so unwelded exports join too).
 // A piece is terrain when it reaches down to the lowest point of the scene (within base_tolerance_m)
@@ -15,6 +19,8 @@
 #include "core/mesh.h"
 
 namespace nook {
+
+inline constexpr const char* kTerrainGroup = "terrain";
 
 struct TerrainOptions {
   double max_slope_deg = 60.0;

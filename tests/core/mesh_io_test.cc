@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "core/error.h"
+#include "core/terrain.h"
 #include "tests/test_support.h"
 
 namespace nook {
@@ -141,6 +143,75 @@ TEST(MeshIoTest, PlyWithPerFaceTexcoords) {
   int inside = 0;
   for (const auto& uv : mesh.uvs) inside += (uv.x() >= 0 && uv.x() <= 1 && uv.y() >= 0 && uv.y() <= 1);
   EXPECT_GT(inside, mesh.NumVertices() * 9 / 10);
+}
+
+}  // namespace
+}  // namespace nook
+
+namespace nook {
+namespace {
+
+// proxy.terrain: a real DSM (ODM, EPSG:32651, 0.8 m pixels) merged under a box building as its
+// ground: the DSM's pixel centres within the box's bounds grown by the margin, in the proxy
+// frame of the mission's offset, heights as gdallocationinfo reads them, and terrain by name.
+TEST(MeshIoTest, DemMergedAsGroundUnderABuilding) {
+  NOOK_REQUIRE_SHARED_DATA();
+  const fs::path dsm = Data("odm_tuniu_dji/odm_dem/dsm.tif");
+  const fs::path dir = testing::MakeTempDir("mesh_io_terrain");
+  std::ofstream(dir / "box.obj") << "v 0 0 0\nv 10 0 0\nv 10 10 0\nv 0 10 0\nv 0 0 8\nv 10 0 8\nv 10 10 8\nv 0 10 8\n"
+                                    "g building\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\nf 5 6 7 8\n";
+  MeshLoadOptions options;
+  options.crs = "EPSG:32651";
+  const Eigen::Vector3d offset(292700.0, 2731000.0, 60.0);
+  options.offset_m = offset;
+  options.terrain = TerrainSource{dsm, 0.0, 20.0};
+  const Mesh mesh = LoadMesh(dir / "box.obj", options);
+  const auto group = std::find(mesh.groups.begin(), mesh.groups.end(), std::string(kTerrainGroup));
+  ASSERT_NE(group, mesh.groups.end());
+  const int terrain_group = static_cast<int>(group - mesh.groups.begin());
+  int terrain_triangles = 0, up_facing = 0;
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
+  for (int t = 0; t < mesh.NumTriangles(); ++t) {
+    if (mesh.triangle_group[t] != terrain_group) continue;
+    ++terrain_triangles;
+    up_facing += mesh.FaceNormal(t).z() >= 0.5;
+    for (int k = 0; k < 3; ++k) {
+      lo = lo.cwiseMin(mesh.Vertex(mesh.triangles[t][k]).head<2>());
+      hi = hi.cwiseMax(mesh.Vertex(mesh.triangles[t][k]).head<2>());
+    }
+  }
+  EXPECT_EQ(mesh.NumTriangles() - terrain_triangles, 10);  // the box's five quads
+  // The box spans [0, 10]^2; the terrain [-20, 30]^2 plus at most a pixel and a node of margin.
+  EXPECT_LE(lo.x(), -20.0);
+  EXPECT_LE(lo.y(), -20.0);
+  EXPECT_GE(hi.x(), 30.0);
+  EXPECT_GE(hi.y(), 30.0);
+  EXPECT_GT(lo.x(), -20.0 - 2 * 0.8 - 1e-6);
+  EXPECT_LT(hi.x(), 30.0 + 2 * 0.8 + 1e-6);
+  // A vertex's height is the DSM's at that pixel centre, less offset_m.z.
+  const Eigen::Vector3d v = mesh.Vertex(mesh.triangles[std::distance(mesh.triangle_group.begin(),
+      std::find(mesh.triangle_group.begin(), mesh.triangle_group.end(), terrain_group))][0]);
+  std::string output;
+  char command[512];
+  std::snprintf(command, sizeof(command), "gdallocationinfo -valonly -geoloc %s %.4f %.4f", dsm.c_str(),
+                v.x() + offset.x(), v.y() + offset.y());
+  ASSERT_EQ(testing::RunCommand(command, &output), 0) << output;
+  EXPECT_NEAR(v.z() + offset.z(), std::stod(output), 1e-3);
+  // The terrain rule (core/terrain.h) takes the group's up-facing triangles whatever the scene.
+  const Terrain terrain = DetectTerrain(mesh);
+  int marked_terrain = 0;
+  for (int t = 0; t < mesh.NumTriangles(); ++t) marked_terrain += terrain.mask[t] && mesh.triangle_group[t] == terrain_group;
+  EXPECT_EQ(marked_terrain, up_facing);
+  EXPECT_GT(up_facing, terrain_triangles / 2);  // a DSM: its roofs' walls are steep
+  // Without the proxy's CRS the DEM cannot be placed.
+  options.crs = "";
+  try {
+    (void)LoadMesh(dir / "box.obj", options);
+    ADD_FAILURE() << "a DEM merged without a CRS";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("proxy.terrain.path: a DEM merged as ground needs the proxy's CRS"), std::string::npos)
+        << error.what();
+  }
 }
 
 }  // namespace
