@@ -41,6 +41,7 @@ ExposureOptions ExposureOf(const EvaluateOptions& options) {
   ExposureOptions exposure;
   exposure.gimbal_pitch_max_deg = options.target_rules.gimbal_pitch_max_deg;
   exposure.max_incidence_deg = options.spec.max_incidence_deg;
+  exposure.camera_clearance_m = options.target_rules.camera_clearance_m;
   return exposure;
 }
 
@@ -64,6 +65,7 @@ EvaluateOptions ResolveOptions(const Plan& plan, EvaluateOptions options) {
   options.visibility.gsd_limit_m = (1.0 + options.spec.gsd_tolerance) * plan.requirements.gsd_m;
   options.target_rules.region_margin_m = options.spec.region_margin_m;
   options.target_rules.max_incidence_deg = options.spec.max_incidence_deg;
+  options.target_rules.camera_clearance_m = plan.requirements.min_clearance_m;
   const double stand_off = plan.StandOffM();
   if (std::isinf(options.visibility.max_range_m)) options.visibility.max_range_m = options.max_range_factor * stand_off;
   // The mission's evaluation.target, unless the caller (the command line) gave a selection itself.

@@ -43,7 +43,8 @@ struct EvaluateOptions {
 // limit (which undersides are target): what `nook evaluate` and gap filling both start from.
 EvaluateOptions OptionsForMission(const Mission& mission);
 
-// The exposure rule's limits from the evaluation's (the gimbal's upward limit, the incidence).
+// The exposure rule's limits from the evaluation's (the gimbal's upward limit, the incidence, the
+// clearance a camera under an underside keeps).
 ExposureOptions ExposureOf(const EvaluateOptions& options);
 
 // Camera centres of every viewpoint in Plan::Viewpoints() order.

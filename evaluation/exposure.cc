@@ -35,15 +35,16 @@ std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster&
   };
   // An underside is open where a camera fits under it, over something to fly above (exposure.h).
   // The hemisphere probe would call it closed over a wide terrain, which every downward ray hits.
+  const double clearance = options.camera_clearance_m;
   auto underside_open = [&](const Eigen::Vector3d& x, const Eigen::Vector3d& normal) {
     const Eigen::Vector3d down = -Eigen::Vector3d::UnitZ();
-    const RayHit hit =
-        caster.Intersect({x + options.offset_m * normal, down, 0.0, std::numeric_limits<double>::infinity()});
+    const Eigen::Vector3d start = x + options.offset_m * normal;
+    const RayHit below = caster.Intersect({start, down, 0.0, std::numeric_limits<double>::infinity()});
     // Seen from behind, the surface below is the inside of a solid the element is buried in.
-    if (!hit.hit || hit.normal.dot(down) >= 0 || hit.t < options.underside_min_room_m) return false;
-    // A camera looking up at it within the gimbal's limit has room in front of it: some upward
-    // view, its azimuth the way the element faces (any, for a level ceiling), is free for
-    // underside_min_room_m (not a soffit that faces the wall it overhangs).
+    if (!below.hit || below.normal.dot(down) >= 0) return false;
+    // A camera looking up at it within the gimbal's limit, its azimuth the way the element faces
+    // (any, for a level ceiling), stands the clearance away on a free line of sight and keeps
+    // the clearance above whatever lies under it.
     const Eigen::Vector2d facing = normal.head<2>();
     std::vector<Eigen::Vector2d> azimuths;
     if (facing.norm() > 0.1) {
@@ -55,18 +56,22 @@ std::vector<uint8_t> ExposedElements(const SurfaceModel& model, const RayCaster&
     }
     const double elevation = (options.gimbal_pitch_max_deg - kGimbalMarginDeg) * kPi / 180.0;
     const double min_cos = std::cos((options.max_incidence_deg - kIncidenceMarginDeg) * kPi / 180.0);
-    bool room_in_front = false;
+    bool camera_fits = false;
     for (const Eigen::Vector2d& a : azimuths) {
-      for (double e : {elevation, 0.5 * elevation}) {
+      for (double e : {elevation, 0.75 * elevation, 0.5 * elevation}) {
+        if (camera_fits) break;
         const Eigen::Vector3d view(std::cos(e) * a.x(), std::cos(e) * a.y(), -std::sin(e));  // element -> camera
         if (view.dot(normal) < min_cos) continue;
-        if (!caster.Occluded({x + options.offset_m * normal, view, 0.0, options.underside_min_room_m})) room_in_front = true;
+        if (caster.Occluded({start, view, 0.0, clearance})) continue;
+        const Eigen::Vector3d camera = start + clearance * view;
+        const RayHit ground = caster.Intersect({camera, down, 0.0, clearance});
+        if (!ground.hit) camera_fits = true;
       }
     }
-    if (!room_in_front) return false;
+    if (!camera_fits) return false;
     // And the air under it reaches the outside (an eave's edge, an arcade's openings), unlike an
     // attic floor's inside a closed house.
-    const Eigen::Vector3d air = x + down * (0.5 * options.underside_min_room_m);
+    const Eigen::Vector3d air = x + down * (0.5 * std::min(below.t, clearance));
     return probe.Open(x, normal) || probe.Open(air, Eigen::Vector3d::UnitZ());
   };
   std::vector<uint8_t> exposed(model.total_samples, 1);

@@ -8,16 +8,15 @@
 // without hitting anything, and the first surface straight above it is not terrain (terrain.h:
 // a terrain mesh is open at its edges, so a wall's foot buried in a slope would otherwise find a
 // way out under it). An element facing down (an underside: a soffit, a balcony, an arcade's
-// ceiling) is exposed where a camera fits under it instead: the surface straight below faces up
-// at it at least underside_min_room_m down (every downward ray of the probe would hit a wide
-// terrain), an upward view within the gimbal's limit and the incidence limit, the way it faces,
-// is free for as far (not a soffit facing the wall it overhangs), and the air under it reaches
-// the outside upwards (past an eave's edge, out of an arcade's openings; not an attic floor's in
-// a closed house). A floor on the ground or a slab on
-// a wall has no room; seen from behind, the surface
-// below is the inside of a solid; with nothing below at all it is the base of the model (a
-// terrain's underside, a model without ground), which no flight sees either. The
-// evaluation counts only exposed elements in the target area
+// ceiling) is exposed where a camera fits under it instead, as the drone must fly there: along
+// some upward view within the gimbal's limit and the incidence limit, the way it faces, the line
+// of sight is free for the mission's clearance, and the camera standing that far off still keeps
+// the clearance from the surface below it (a soffit 4 m above the ground is not reachable with a
+// 3 m clearance: the camera would be 2.5 m up). The surface straight below must face up at it
+// (seen from behind, it is the inside of a solid the element is buried in; with nothing below at
+// all it is the base of the model, which no flight sees either), and the air under it must reach
+// the outside upwards (past an eave's edge, out of an arcade's openings; not an attic floor's in a
+// closed house). The evaluation counts only exposed elements in the target area
 // (docs/evaluation.md "Target surface").
 #pragma once
 
@@ -33,7 +32,7 @@ struct ExposureOptions {
   int sphere_directions = 64;  // of which about half lie over each sample's hemisphere, plus the normal
   double min_cos_normal = 0.1;
   double offset_m = 0.005;     // rays start this far off the surface (float BVH)
-  double underside_min_room_m = 2.0;
+  double camera_clearance_m = 3.0;  // the mission's requirements.min_clearance_m
   double underside_normal_z = -0.5;  // "faces down": normal z below this
   double gimbal_pitch_max_deg = 30.0;  // how far up the camera looks (the mission's flight)
   double max_incidence_deg = 70.0;     // the evaluation's

@@ -27,6 +27,7 @@ struct TargetRuleOptions {
   // camera fits under it is the exposure's rule (exposure.h).
   double gimbal_pitch_max_deg = 30.0;  // the mission's flight.gimbal_pitch_max_deg
   double max_incidence_deg = 70.0;     // the evaluation's (ResolveOptions sets it)
+  double camera_clearance_m = 3.0;     // the plan's requirements.min_clearance_m (ResolveOptions sets it)
   double underside_margin_deg = 5.0;
   // "Faces down" beyond the gimbal's reach: normal z below this.
   double UnreachableUndersideNz() const;

@@ -18,10 +18,11 @@ namespace {
 using testing::AddBox;
 
 // Per triangle, the exposed share of its elements at `elements_per_m2`.
-std::vector<float> ExposedFractionsOf(const Mesh& mesh, double elements_per_m2) {
+std::vector<float> ExposedFractionsOf(const Mesh& mesh, double elements_per_m2,
+                                      const evaluation::ExposureOptions& options = {}) {
   const RayCaster caster(mesh);
   evaluation::SurfaceModel model = evaluation::BuildSurfaceModel(mesh, elements_per_m2);
-  model.exposed = evaluation::ExposedElements(model, caster);
+  model.exposed = evaluation::ExposedElements(model, caster, options);
   return evaluation::ExposedFractions(model);
 }
 
@@ -52,6 +53,24 @@ TEST(Exposure, UndersidesAreOpenWhereACameraFitsUnderThem) {
   EXPECT_FLOAT_EQ(exposed[low + 1], 0.0f);
   EXPECT_FLOAT_EQ(exposed[sitting], 0.0f);
   EXPECT_FLOAT_EQ(exposed[sitting + 2], 1.0f);  // its top
+}
+
+// The drone keeps the mission's clearance under an underside too: a camera looking up at a soffit
+// 4 m above the ground from 3 m away (at most 25 degrees up) would be 2.7 m above the ground.
+TEST(Exposure, UndersideNeedsRoomForTheMissionsClearance) {
+  Mesh mesh = testing::EmptyBoxMesh();
+  AddBox(&mesh, {-50, -50, -1}, {50, 50, 0});             // the ground
+  const int eave = AddBox(&mesh, {0, 0, 4}, {10, 10, 4.5});  // its underside 4 m up
+  evaluation::ExposureOptions options;
+  ASSERT_EQ(options.camera_clearance_m, 3.0);
+  std::vector<float> exposed = ExposedFractionsOf(mesh, 4.0, options);
+  EXPECT_FLOAT_EQ(exposed[eave], 0.0f);
+  EXPECT_FLOAT_EQ(exposed[eave + 1], 0.0f);
+  EXPECT_FLOAT_EQ(exposed[eave + 2], 1.0f);  // its top
+  options.camera_clearance_m = 1.5;  // 3.4 m up, 1.9 m above the ground: room
+  exposed = ExposedFractionsOf(mesh, 4.0, options);
+  EXPECT_FLOAT_EQ(exposed[eave], 1.0f);
+  EXPECT_FLOAT_EQ(exposed[eave + 1], 1.0f);
 }
 
 // A quad a-b-c-d appended with its normal along `facing` (reversed when needed).
