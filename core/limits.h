@@ -85,4 +85,19 @@ constexpr std::size_t kMaxTiles = 1'000'000;
 constexpr std::size_t kMaxExternalTilesets = 10'000;
 constexpr int kMaxTilesetNesting = 64;
 
+// OSGB tile sets (core/osgb.h): PagedLOD files nested at most kMaxOsgbLevels deep below a tile's
+// top file (Terra and ContextCapture write up to ~25 levels), at most kMaxOsgbFiles files opened
+// in all, and a scene graph at most kMaxOsgbSceneDepth nodes deep inside one file.
+constexpr int kMaxOsgbLevels = 64;
+constexpr std::size_t kMaxOsgbFiles = 1'000'000;
+constexpr int kMaxOsgbSceneDepth = 256;
+
+// Point clouds (core/point_cloud_io.h): at most kMaxPointCloudPoints points kept in memory after
+// clipping and thinning (PointCloudReadOptions::max_points; 28 bytes a point with normals and
+// colours: 2.8 GB), and a LAS, PLY or pnts header claiming more than that without thinning is
+// refused before reading. A voxel of thinning at least kMinPointCloudVoxelM (0.1 mm, as kMinGsdM):
+// voxel indices of coordinates within +-1e8 m then fit in 64 bits.
+constexpr std::int64_t kMaxPointCloudPoints = 100'000'000;
+constexpr double kMinPointCloudVoxelM = 1e-4;
+
 }  // namespace nook

@@ -8,6 +8,7 @@
 #include "core/dem_terrain.h"
 #include "core/error.h"
 #include "core/logging.h"
+#include "core/osgb.h"
 #include "core/scene_import.h"
 #include "core/tiles3d.h"
 
@@ -21,13 +22,15 @@ const char* MeshFormatName(MeshFormat format) {
     case MeshFormat::kCityJson: return "cityjson";
     case MeshFormat::kTiles3d: return "3dtiles";
     case MeshFormat::kDem: return "dem";
+    case MeshFormat::kOsgb: return "osgb";
   }
   return "?";
 }
 
 std::optional<MeshFormat> MeshFormatFromName(const std::string& name) {
   for (MeshFormat format :
-       {MeshFormat::kAuto, MeshFormat::kAssimp, MeshFormat::kCityJson, MeshFormat::kTiles3d, MeshFormat::kDem}) {
+       {MeshFormat::kAuto, MeshFormat::kAssimp, MeshFormat::kCityJson, MeshFormat::kTiles3d, MeshFormat::kDem,
+        MeshFormat::kOsgb}) {
     if (name == MeshFormatName(format)) return format;
   }
   return std::nullopt;
@@ -37,6 +40,7 @@ MeshFormat ResolveMeshFormat(const fs::path& path, MeshFormat format) {
   if (format != MeshFormat::kAuto) return format;
   if (IsCityJsonFile(path)) return MeshFormat::kCityJson;
   if (IsDemFileName(path)) return MeshFormat::kDem;
+  if (IsOsgbTileSet(path)) return MeshFormat::kOsgb;
   return Is3dTilesFile(path) ? MeshFormat::kTiles3d : MeshFormat::kAssimp;
 }
 
@@ -99,6 +103,12 @@ namespace {
 Mesh LoadProxyModel(const fs::path& path, const MeshLoadOptions& options) {
   const MeshFormat format = ResolveMeshFormat(path, options.format);
   if (format == MeshFormat::kDem) return LoadDem(path, options);
+  if (format == MeshFormat::kOsgb) {
+    OsgbReport report;
+    Mesh mesh = LoadOsgb(path, options, &report);
+    NOOK_LOG(kInfo) << path.filename().string() << ": " << report.BriefReport();
+    return mesh;
+  }
   if (format == MeshFormat::kCityJson) {
     CityJsonReport report;
     Mesh mesh = LoadCityJson(path, options, &report);

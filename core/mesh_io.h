@@ -1,6 +1,6 @@
 // Loading proxy models: with assimp (OBJ/MTL, PLY, glTF/GLB, FBX, DAE, STL, 3DS, IFC 2x3, ...), as
-// CityJSON (core/cityjson.h), as a 3D Tiles tileset (core/tiles3d.h) or as a DEM raster
-// (core/dem_terrain.h); and a DEM merged with any of them as its ground (proxy.terrain).
+// CityJSON (core/cityjson.h), as a 3D Tiles tileset (core/tiles3d.h), as an OSGB tile set
+// (core/osgb.h) or as a DEM raster (core/dem_terrain.h); and a DEM merged with any of them as its ground (proxy.terrain).
 #pragma once
 
 #include <Eigen/Core>
@@ -21,8 +21,10 @@ enum class MeshFormat {
   kCityJson,
   kTiles3d,
   kDem,       // a DEM/DSM raster (GeoTIFF, ...): auto for .tif, .tiff, .asc, .img, .vrt
+  kOsgb,      // an OSGB tile set (core/osgb.h): auto for metadata.xml with <ModelMetadata>, .osgb
 };
-const char* MeshFormatName(MeshFormat format);  // "auto", "assimp", "cityjson", "3dtiles", "dem"
+// "auto", "assimp", "cityjson", "3dtiles", "dem", "osgb"
+const char* MeshFormatName(MeshFormat format);
 // The format of that name; std::nullopt for any other name.
 std::optional<MeshFormat> MeshFormatFromName(const std::string& name);
 // kAuto resolved by the file (throws nook::InputError when it is not a regular file); others as given.
@@ -58,8 +60,8 @@ struct MeshLoadOptions {
   // 3D Tiles only (core/tiles3d.h). The projected CRS the tileset's ECEF coordinates are converted
   // to (proxy.crs); "" = the UTM zone of its centre (TilesetHeader::crs).
   std::string crs;
-  // 3D Tiles only: stop descending at tiles whose geometricError is at most this (proxy.lod_error_m);
-  // absent: the finest level (the leaves).
+  // 3D Tiles and OSGB: stop descending at tiles whose geometric error is at most this
+  // (proxy.lod_error_m); absent: the finest level (the leaves).
   std::optional<double> lod_error_m;
   // DEM only (core/dem_terrain.h): the grid step in metres (proxy.resolution_m; 0 = the DEM's
   // pixel) and the rectangle of the CRS kept, min x, min y, max x, max y (proxy.extent_m; absent:

@@ -9,6 +9,7 @@
 #include "core/cityjson.h"
 #include "core/dem_terrain.h"
 #include "core/error.h"
+#include "core/osgb.h"
 #include "core/file_util.h"
 #include "core/georeference.h"
 #include "core/json_file.h"
@@ -297,6 +298,14 @@ void ReadCityJsonProxy(const JsonReader& proxy, ProxySpec* spec) {
   if (!proxy.Has("offset_m")) spec->offset_m = header.default_offset_m;
 }
 
+// proxy.lod_error_m of a tiled proxy (3D Tiles, OSGB): where to stop descending.
+void ReadLodError(const JsonReader& proxy, ProxySpec* spec) {
+  if (!proxy.Has("lod_error_m")) return;
+  const double lod_error_m = proxy.Number("lod_error_m");
+  if (!(lod_error_m >= 0)) proxy.FailAt("lod_error_m", "= " + ShortJson(proxy.value()["lod_error_m"]) + ": must be >= 0");
+  spec->lod_error_m = lod_error_m;
+}
+
 // A 3D Tiles proxy's keys: its lod_error_m, no up axis, unit scale or LoD (ECEF metres), and its
 // georeference from the tileset where the mission gives none: the UTM zone of its centre and the
 // centre rounded to whole metres, so the proxy frame holds the tileset near its origin.
@@ -307,11 +316,7 @@ void ReadTiles3dProxy(const JsonReader& proxy, ProxySpec* spec) {
     }
   }
   if (proxy.Has("lod")) proxy.FailAt("lod", "applies to CityJSON proxies; a 3D Tiles proxy takes proxy.lod_error_m");
-  if (proxy.Has("lod_error_m")) {
-    const double lod_error_m = proxy.Number("lod_error_m");
-    if (!(lod_error_m >= 0)) proxy.FailAt("lod_error_m", "= " + ShortJson(proxy.value()["lod_error_m"]) + ": must be >= 0");
-    spec->lod_error_m = lod_error_m;
-  }
+  ReadLodError(proxy, spec);
   TilesetHeader header;
   try {
     header = ReadTilesetHeader(spec->path, spec->crs);
@@ -343,6 +348,25 @@ void ReadDemProxy(const JsonReader& proxy, ProxySpec* spec) {
   DemFrame frame;
   try {
     frame = ReadDemFrame(spec->path, spec->crs);
+  } catch (const InputError& error) {
+    proxy.FailAt(proxy.Has("crs") ? "crs" : "path", error.what());
+  }
+  if (!proxy.Has("crs")) spec->crs = frame.crs;
+  if (!proxy.Has("offset_m")) spec->offset_m = frame.default_offset_m;
+}
+
+// An OSGB proxy's keys: its lod_error_m, no up axis, unit scale or LoD (metres, Z up), and its
+// georeference from metadata.xml where the mission gives none (the SRS, or the UTM zone of an
+// ENU origin, and the SRSOrigin rounded).
+void ReadOsgbProxy(const JsonReader& proxy, ProxySpec* spec) {
+  for (const char* key : {"up", "unit_scale"}) {
+    if (proxy.Has(key)) proxy.FailAt(key, "does not apply to an OSGB proxy (metres, Z up): leave it out");
+  }
+  if (proxy.Has("lod")) proxy.FailAt("lod", "applies to CityJSON proxies; an OSGB proxy takes proxy.lod_error_m");
+  ReadLodError(proxy, spec);
+  OsgbFrame frame;
+  try {
+    frame = ReadOsgbFrame(spec->path, spec->crs);
   } catch (const InputError& error) {
     proxy.FailAt(proxy.Has("crs") ? "crs" : "path", error.what());
   }
@@ -390,7 +414,7 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
   const std::string format = proxy.String("format", "auto");
   const std::optional<MeshFormat> requested = MeshFormatFromName(format);
   if (!requested) {
-    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\" or \"dem\"");
+    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\", \"osgb\" or \"dem\"");
   }
   try {
     spec.format = ResolveMeshFormat(spec.path, *requested);
@@ -410,8 +434,8 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
   spec.allow_outside_files = proxy.Bool("allow_outside_files", false);
   if (proxy.Has("offset_m")) spec.offset_m = proxy.Vector3("offset_m");
   spec.crs = proxy.String("crs", "");
-  if (spec.format != MeshFormat::kTiles3d && proxy.Has("lod_error_m")) {
-    proxy.FailAt("lod_error_m", "applies to 3D Tiles proxies; " + spec.path.filename().string() + " is read as " +
+  if (spec.format != MeshFormat::kTiles3d && spec.format != MeshFormat::kOsgb && proxy.Has("lod_error_m")) {
+    proxy.FailAt("lod_error_m", "applies to 3D Tiles and OSGB proxies; " + spec.path.filename().string() + " is read as " +
                                     MeshFormatName(spec.format));
   }
   if (spec.format != MeshFormat::kDem) {
@@ -428,6 +452,8 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
     ReadTiles3dProxy(proxy, &spec);
   } else if (spec.format == MeshFormat::kDem) {
     ReadDemProxy(proxy, &spec);
+  } else if (spec.format == MeshFormat::kOsgb) {
+    ReadOsgbProxy(proxy, &spec);
   } else if (proxy.Has("lod")) {
     proxy.FailAt("lod", "applies to CityJSON proxies; " + spec.path.filename().string() + " is read by assimp" +
                             (format == "auto" ? " (proxy.format \"auto\": not a .city.json, nor .json of \"type\": \"CityJSON\")" : ""));

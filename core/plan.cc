@@ -177,7 +177,7 @@ Plan PlanFromJson(const json& document, const std::string& source) {
   const std::string format = proxy.String("format", "auto");
   const std::optional<MeshFormat> read_format = MeshFormatFromName(format);
   if (!read_format) {
-    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\" or \"dem\"");
+    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\", \"osgb\" or \"dem\"");
   }
   plan.proxy.format = *read_format;
   plan.proxy.lod = proxy.String("lod", "");

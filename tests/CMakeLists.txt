@@ -15,6 +15,9 @@ foreach(module ${NOOK_TEST_MODULES})
     elseif(module STREQUAL "renderer")
       # Renderer tests read images and photo metadata back with the libraries users' tools use.
       set(deps nook::renderer nook::opencv exiv2lib)
+    elseif(module STREQUAL "core" AND name STREQUAL "osgb")
+      # Builds OSGB tile sets with OpenSceneGraph and checks ENU placement against PROJ directly.
+      set(deps nook::core nook_openscenegraph PROJ::proj)
     elseif(module STREQUAL "evaluation" AND name STREQUAL "renderer_crosscheck")
       # Checks the evaluation's visibility against the renderer's triangle-id output.
       set(deps nook::evaluation nook::renderer)
