@@ -4,9 +4,11 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace nook {
 
@@ -34,5 +36,35 @@ struct B3dmTile {
 // no GLB follows the tables, or the feature table is not JSON or its RTC_CENTER is not three
 // finite numbers within +-1e8 m.
 B3dmTile ParseB3dm(std::string_view bytes, const std::string& name);
+
+// A Point Cloud tile (pnts) decoded. Positions are in the tile's frame (z up, metres, before the
+// tile's transform): RTC_CENTER added and POSITION_QUANTIZED dequantised, in double.
+struct PntsTile {
+  std::vector<Eigen::Vector3d> positions;
+  // Unit normals (NORMAL, or NORMAL_OCT16P decoded); empty when the tile has none.
+  std::vector<Eigen::Vector3f> normals;
+  // RGB in [0, 1] as stored (RGBA, RGB, RGB565 or CONSTANT_RGBA; alpha dropped); empty when none.
+  std::vector<Eigen::Vector3f> colors;
+  std::optional<Eigen::Vector3d> rtc_center;  // RTC_CENTER when present (already added)
+  bool quantized = false;                     // positions came from POSITION_QUANTIZED
+  std::string color_semantic;                 // "RGBA", "RGB", "RGB565", "CONSTANT_RGBA" or ""
+  std::string normal_semantic;                // "NORMAL", "NORMAL_OCT16P" or ""
+  int batch_length = 0;                       // BATCH_LENGTH; batch ids are not read
+};
+
+// Decodes a pnts (3D Tiles 1.0 "Point Cloud"): the 28-byte header (magic "pnts", version 1,
+// byteLength, featureTableJSONByteLength, featureTableBinaryByteLength, batchTableJSONByteLength,
+// batchTableBinaryByteLength, little endian), then the feature table: POINTS_LENGTH (required, at
+// most kMaxPointCloudPoints), POSITION (float32 vec3) or POSITION_QUANTIZED (uint16 vec3, with
+// QUANTIZED_VOLUME_OFFSET and QUANTIZED_VOLUME_SCALE: p = offset + q * scale / 65535), RTC_CENTER,
+// NORMAL (float32 vec3) or NORMAL_OCT16P (uint8 vec2, oct-encoded), RGBA / RGB (uint8) / RGB565
+// (uint16) / CONSTANT_RGBA, with the spec's precedence (POSITION before POSITION_QUANTIZED, NORMAL
+// before NORMAL_OCT16P, RGBA, RGB, RGB565, CONSTANT_RGBA). Global vectors may be JSON arrays or
+// {"byteOffset": n} into the binary body. The batch table is skipped. Throws nook::InputError
+// "<name>: pnts: ..." when the file is shorter than its header or byteLength, the tables run past
+// byteLength, the version is not 1, POINTS_LENGTH or a position semantic is missing, a property's
+// byteOffset + POINTS_LENGTH x its size runs past the feature table binary body, a position is not
+// finite, or the tile uses 3DTILES_draco_point_compression.
+PntsTile ParsePnts(std::string_view bytes, const std::string& name);
 
 }  // namespace nook
