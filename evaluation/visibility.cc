@@ -687,7 +687,7 @@ namespace {
 
 // Views per parallel loop: one loop for several small views costs less than one each (the join
 // per view cost a third of the time on two cores), and the results held stay small.
-constexpr int kViewsPerGroup = 8;
+constexpr int kViewsPerGroup = 16;
 
 }  // namespace
 
