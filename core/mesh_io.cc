@@ -9,6 +9,8 @@
 #include "core/error.h"
 #include "core/logging.h"
 #include "core/osgb.h"
+#include "core/point_cloud_io.h"
+#include "core/surface_reconstruction.h"
 #include "core/scene_import.h"
 #include "core/tiles3d.h"
 
@@ -23,6 +25,7 @@ const char* MeshFormatName(MeshFormat format) {
     case MeshFormat::kTiles3d: return "3dtiles";
     case MeshFormat::kDem: return "dem";
     case MeshFormat::kOsgb: return "osgb";
+    case MeshFormat::kPointCloud: return "points";
   }
   return "?";
 }
@@ -30,7 +33,7 @@ const char* MeshFormatName(MeshFormat format) {
 std::optional<MeshFormat> MeshFormatFromName(const std::string& name) {
   for (MeshFormat format :
        {MeshFormat::kAuto, MeshFormat::kAssimp, MeshFormat::kCityJson, MeshFormat::kTiles3d, MeshFormat::kDem,
-        MeshFormat::kOsgb}) {
+        MeshFormat::kOsgb, MeshFormat::kPointCloud}) {
     if (name == MeshFormatName(format)) return format;
   }
   return std::nullopt;
@@ -38,9 +41,13 @@ std::optional<MeshFormat> MeshFormatFromName(const std::string& name) {
 
 MeshFormat ResolveMeshFormat(const fs::path& path, MeshFormat format) {
   if (format != MeshFormat::kAuto) return format;
+  // What is not a regular file goes to assimp's path, whose checks name it (core/model_files.h).
+  std::error_code error;
+  if (!fs::is_regular_file(path, error)) return MeshFormat::kAssimp;
   if (IsCityJsonFile(path)) return MeshFormat::kCityJson;
   if (IsDemFileName(path)) return MeshFormat::kDem;
   if (IsOsgbTileSet(path)) return MeshFormat::kOsgb;
+  if (IsPointCloudFile(path)) return MeshFormat::kPointCloud;
   return Is3dTilesFile(path) ? MeshFormat::kTiles3d : MeshFormat::kAssimp;
 }
 
@@ -61,6 +68,33 @@ Mesh LoadDem(const fs::path& path, const MeshLoadOptions& options) {
   // A DEM read as the proxy is not terrain by name: a DSM holds the roofs it was made for, which
   // the terrain rule of core/terrain.h tells from the ground.
   for (std::string& group : mesh.groups) group = path.stem().string();
+  return mesh;
+}
+
+// A point cloud read thinned, then reconstructed (ReconstructionSpec).
+Mesh LoadPointCloudProxy(const fs::path& path, const MeshLoadOptions& options) {
+  const ReconstructionSpec& spec = options.reconstruction;
+  const std::optional<ReconstructionMethod> method = ReconstructionMethodFromName(spec.method);
+  if (!method) throw InputError(path.string() + ": unknown reconstruction method \"" + spec.method + "\"");
+  PointCloudReadOptions read;
+  read.offset_m = options.offset_m;
+  read.voxel_m = spec.resolution_m / 3.0;
+  read.drop_classes = spec.drop_classes;
+  PointCloudReport read_report;
+  const PointCloud cloud = LoadPointCloud(path, read, &read_report);
+  NOOK_LOG(kInfo) << path.filename().string() << ": " << read_report.BriefReport();
+  if (read_report.crs_unit_m && std::abs(*read_report.crs_unit_m - 1.0) > 1e-9) {
+    throw InputError(path.string() + ": the cloud's CRS " + read_report.crs + " is in units of " +
+                     std::to_string(*read_report.crs_unit_m) +
+                     " m; nook plans in metres: reproject it first (e.g. pdal translate with filters.reprojection)");
+  }
+  ReconstructionOptions reconstruction;
+  reconstruction.method = *method;
+  reconstruction.resolution_m = spec.resolution_m;
+  reconstruction.source = path.string();
+  ReconstructionReport report;
+  Mesh mesh = ReconstructSurface(cloud, reconstruction, &report);
+  NOOK_LOG(kInfo) << path.filename().string() << ": " << report.BriefReport();
   return mesh;
 }
 
@@ -103,6 +137,7 @@ namespace {
 Mesh LoadProxyModel(const fs::path& path, const MeshLoadOptions& options) {
   const MeshFormat format = ResolveMeshFormat(path, options.format);
   if (format == MeshFormat::kDem) return LoadDem(path, options);
+  if (format == MeshFormat::kPointCloud) return LoadPointCloudProxy(path, options);
   if (format == MeshFormat::kOsgb) {
     OsgbReport report;
     Mesh mesh = LoadOsgb(path, options, &report);

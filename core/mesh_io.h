@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/mesh.h"
 
@@ -22,8 +23,10 @@ enum class MeshFormat {
   kTiles3d,
   kDem,       // a DEM/DSM raster (GeoTIFF, ...): auto for .tif, .tiff, .asc, .img, .vrt
   kOsgb,      // an OSGB tile set (core/osgb.h): auto for metadata.xml with <ModelMetadata>, .osgb
+  kPointCloud,  // LAS, PLY points, pnts (core/point_cloud_io.h), reconstructed into a surface
+                // (core/surface_reconstruction.h): auto by the first bytes (IsPointCloudFile)
 };
-// "auto", "assimp", "cityjson", "3dtiles", "dem", "osgb"
+// "auto", "assimp", "cityjson", "3dtiles", "dem", "osgb", "points"
 const char* MeshFormatName(MeshFormat format);
 // The format of that name; std::nullopt for any other name.
 std::optional<MeshFormat> MeshFormatFromName(const std::string& name);
@@ -37,6 +40,15 @@ struct TerrainSource {
   std::filesystem::path path;
   double resolution_m = 0.0;  // grid step; 0 = the DEM's pixel
   double margin_m = 50.0;     // beyond the proxy's horizontal bounds
+};
+
+// proxy.reconstruction: how a point-cloud proxy becomes a surface. The cloud is thinned while it is
+// read to voxels of resolution_m / 3 (memory bounded by the surface, not by the file), LAS points
+// of drop_classes dropped (default: 7 and 18, low and high noise), then reconstructed.
+struct ReconstructionSpec {
+  std::string method = "alpha_wrap";  // "alpha_wrap", "poisson", "advancing_front"
+  double resolution_m = 0.25;
+  std::vector<int> drop_classes = {7, 18};
 };
 
 struct MeshLoadOptions {
@@ -68,6 +80,8 @@ struct MeshLoadOptions {
   // the whole DEM).
   double resolution_m = 0.0;
   std::optional<std::array<double, 4>> extent_m;
+  // Point clouds only.
+  ReconstructionSpec reconstruction;
   // Any format: a DEM merged as ground (needs `crs`).
   std::optional<TerrainSource> terrain;
 };

@@ -10,6 +10,8 @@
 #include "core/dem_terrain.h"
 #include "core/error.h"
 #include "core/osgb.h"
+#include "core/point_cloud_io.h"
+#include "core/surface_reconstruction.h"
 #include "core/file_util.h"
 #include "core/georeference.h"
 #include "core/json_file.h"
@@ -374,6 +376,48 @@ void ReadOsgbProxy(const JsonReader& proxy, ProxySpec* spec) {
   if (!proxy.Has("offset_m")) spec->offset_m = frame.default_offset_m;
 }
 
+// A point-cloud proxy's keys: how it is reconstructed, no up axis, unit scale or LoD, and its
+// georeference from a LAS header where the mission gives none (its CRS, its bounds' centre).
+void ReadPointCloudProxy(const JsonReader& proxy, ProxySpec* spec) {
+  for (const char* key : {"up", "unit_scale", "lod"}) {
+    if (proxy.Has(key)) proxy.FailAt(key, "does not apply to a point-cloud proxy (Z up, in its CRS): leave it out");
+  }
+  if (proxy.Has("reconstruction")) {
+    const JsonReader reconstruction = proxy.Child("reconstruction");
+    reconstruction.ExpectOnlyKeys({"method", "resolution_m", "drop_classes"});
+    ReconstructionSpec& r = spec->reconstruction;
+    r.method = reconstruction.String("method", r.method);
+    if (!ReconstructionMethodFromName(r.method)) {
+      reconstruction.FailAt("method", "= \"" + r.method + "\": must be \"alpha_wrap\", \"poisson\" or \"advancing_front\"");
+    }
+    if (reconstruction.Has("resolution_m")) r.resolution_m = reconstruction.Positive("resolution_m");
+    if (r.resolution_m < kMinReconstructionResolutionM) {
+      reconstruction.FailAt("resolution_m", "must be at least " + ShortJson(kMinReconstructionResolutionM) + " m");
+    }
+    if (reconstruction.Has("drop_classes")) {
+      r.drop_classes.clear();
+      for (double c : reconstruction.NumberList("drop_classes")) {
+        if (c != std::floor(c) || c < 0 || c > 255) reconstruction.FailAt("drop_classes", "must list LAS classes, integers 0 to 255");
+        r.drop_classes.push_back(static_cast<int>(c));
+      }
+    }
+  }
+  PointCloudFileInfo info;
+  try {
+    info = ReadPointCloudInfo(spec->path);
+  } catch (const InputError& error) {
+    proxy.FailAt("path", error.what());
+  }
+  if (info.compressed) {
+    proxy.FailAt("path", "a LAZ file: Debian has no LASzip; convert it first (pdal translate in.laz out.las, or las2las)");
+  }
+  if (!proxy.Has("crs")) spec->crs = info.crs;
+  if (!proxy.Has("offset_m") && info.format == PointCloudFormat::kLas && info.bounds) {
+    const Eigen::Vector3d centre = info.bounds->center();
+    spec->offset_m = Eigen::Vector3d(std::round(centre.x()), std::round(centre.y()), 0.0);
+  }
+}
+
 // proxy.terrain: a DEM merged as ground, in the proxy's CRS.
 TerrainSource ReadTerrain(const JsonReader& terrain, const fs::path& mission_dir, const ProxySpec& spec) {
   terrain.ExpectOnlyKeys({"path", "resolution_m", "margin_m"});
@@ -398,7 +442,7 @@ TerrainSource ReadTerrain(const JsonReader& terrain, const fs::path& mission_dir
 
 ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
   proxy.ExpectOnlyKeys({"path", "format", "lod", "lod_error_m", "up", "unit_scale", "offset_m", "crs",
-                        "allow_outside_files", "resolution_m", "extent", "terrain"});
+                        "allow_outside_files", "resolution_m", "extent", "terrain", "reconstruction"});
   ProxySpec spec;
   const std::string relative = proxy.String("path");
   if (relative.empty()) proxy.FailAt("path", "must not be empty");
@@ -414,7 +458,7 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
   const std::string format = proxy.String("format", "auto");
   const std::optional<MeshFormat> requested = MeshFormatFromName(format);
   if (!requested) {
-    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\", \"osgb\" or \"dem\"");
+    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\", \"osgb\", \"dem\" or \"points\"");
   }
   try {
     spec.format = ResolveMeshFormat(spec.path, *requested);
@@ -438,6 +482,10 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
     proxy.FailAt("lod_error_m", "applies to 3D Tiles and OSGB proxies; " + spec.path.filename().string() + " is read as " +
                                     MeshFormatName(spec.format));
   }
+  if (spec.format != MeshFormat::kPointCloud && proxy.Has("reconstruction")) {
+    proxy.FailAt("reconstruction", "applies to point-cloud proxies (LAS, PLY points, pnts); " + spec.path.filename().string() +
+                                       " is read as " + MeshFormatName(spec.format));
+  }
   if (spec.format != MeshFormat::kDem) {
     for (const char* key : {"resolution_m", "extent"}) {
       if (proxy.Has(key)) {
@@ -454,6 +502,8 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
     ReadDemProxy(proxy, &spec);
   } else if (spec.format == MeshFormat::kOsgb) {
     ReadOsgbProxy(proxy, &spec);
+  } else if (spec.format == MeshFormat::kPointCloud) {
+    ReadPointCloudProxy(proxy, &spec);
   } else if (proxy.Has("lod")) {
     proxy.FailAt("lod", "applies to CityJSON proxies; " + spec.path.filename().string() + " is read by assimp" +
                             (format == "auto" ? " (proxy.format \"auto\": not a .city.json, nor .json of \"type\": \"CityJSON\")" : ""));

@@ -45,6 +45,8 @@ struct ProxySpec {
   // CRS kept (proxy.extent: min x, min y, max x, max y; absent: the whole DEM).
   double resolution_m = 0.0;
   std::optional<std::array<double, 4>> extent;
+  // Point-cloud proxies: proxy.reconstruction {method, resolution_m, drop_classes}.
+  ReconstructionSpec reconstruction;
   // Any proxy: a DEM merged as its ground (proxy.terrain: {path, resolution_m, margin_m}).
   std::optional<TerrainSource> terrain;
   // The options LoadMesh reads this proxy with.
@@ -61,6 +63,7 @@ struct ProxySpec {
     options.resolution_m = resolution_m;
     options.extent_m = extent;
     options.terrain = terrain;
+    options.reconstruction = reconstruction;
     return options;
   }
 };

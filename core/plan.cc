@@ -103,6 +103,11 @@ ordered_json PlanToJson(const Plan& plan) {
     if (plan.proxy.lod_error_m) out["proxy"]["lod_error_m"] = *plan.proxy.lod_error_m;
     if (plan.proxy.resolution_m > 0) out["proxy"]["resolution_m"] = plan.proxy.resolution_m;
     if (plan.proxy.extent) out["proxy"]["extent"] = *plan.proxy.extent;
+    if (plan.proxy.format == MeshFormat::kPointCloud) {
+      const ReconstructionSpec& r = plan.proxy.reconstruction;
+      out["proxy"]["reconstruction"] = ordered_json{{"method", r.method}, {"resolution_m", r.resolution_m},
+                                                    {"drop_classes", r.drop_classes}};
+    }
   }
   if (plan.proxy.terrain) {
     out["proxy"]["terrain"] = ordered_json{{"path", plan.proxy.terrain->path.string()},
@@ -177,7 +182,7 @@ Plan PlanFromJson(const json& document, const std::string& source) {
   const std::string format = proxy.String("format", "auto");
   const std::optional<MeshFormat> read_format = MeshFormatFromName(format);
   if (!read_format) {
-    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\", \"osgb\" or \"dem\"");
+    proxy.FailAt("format", "= \"" + format + "\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\", \"osgb\", \"dem\" or \"points\"");
   }
   plan.proxy.format = *read_format;
   plan.proxy.lod = proxy.String("lod", "");
@@ -187,6 +192,16 @@ Plan PlanFromJson(const json& document, const std::string& source) {
     const std::vector<double> e = proxy.NumberList("extent");
     if (e.size() != 4) proxy.FailAt("extent", "must be [min_x, min_y, max_x, max_y]");
     plan.proxy.extent = std::array<double, 4>{e[0], e[1], e[2], e[3]};
+  }
+  if (proxy.Has("reconstruction")) {
+    const JsonReader reconstruction = proxy.Child("reconstruction");
+    ReconstructionSpec& r = plan.proxy.reconstruction;
+    r.method = reconstruction.String("method", r.method);
+    r.resolution_m = reconstruction.Number("resolution_m", r.resolution_m);
+    if (reconstruction.Has("drop_classes")) {
+      r.drop_classes.clear();
+      for (double c : reconstruction.NumberList("drop_classes")) r.drop_classes.push_back(static_cast<int>(c));
+    }
   }
   if (proxy.Has("terrain")) {
     const JsonReader terrain = proxy.Child("terrain");

@@ -15,6 +15,9 @@
 #include "core/json_file.h"
 #include "core/json_reader.h"
 #include "core/limits.h"
+#include "core/logging.h"
+#include "core/point_cloud.h"
+#include "core/surface_reconstruction.h"
 #include "core/model_files.h"
 #include "core/scene_import.h"
 #include "core/tile_formats.h"
@@ -304,15 +307,19 @@ class TilesetReader {
     if (!has_normals_) mesh_.normals.clear();
     if (!has_uvs_) mesh_.uvs.clear();
     if (!has_colors_) mesh_.colors.clear();
-    if (mesh_.triangles.empty()) {
+    Mesh points = ReconstructPoints(path);
+    if (mesh_.triangles.empty() && points.triangles.empty()) {
       throw InputError(path.string() + ": no content holds triangles (" + report_->BriefReport() + ")");
     }
+    if (mesh_.triangles.empty()) return points;
     PlaceVertices(positions_, options_.orient_outward, path.filename().string(), &mesh_);
+    if (!points.triangles.empty()) AppendMesh(points, &mesh_);
     return std::move(mesh_);
   }
 
  private:
   enum class Refine { kAdd, kReplace };
+  std::vector<Eigen::Vector3d> cloud_points_;  // pnts contents, proxy frame
 
   std::string Relative(const fs::path& path) const {
     const fs::path relative = path.lexically_relative(root_folder_);
@@ -412,15 +419,63 @@ class TilesetReader {
     const TileContentType type = SniffTileContent(std::string_view(first, static_cast<size_t>(in.gcount())));
     if (type == TileContentType::kUnknown) {
       throw InputError(named + ": " + resolved.string() +
-                       ": not a tile content read here (b3dm, glb, gltf, a tileset JSON; i3dm, cmpt and pnts are skipped)");
+                       ": not a tile content read here (b3dm, glb, gltf, pnts, a tileset JSON; i3dm and cmpt are skipped)");
     }
     return Content{resolved, named, type, type == TileContentType::kJson && Lower(resolved.extension().string()) == ".gltf"};
   }
 
+  // A pnts content's points, through the tile transforms to ECEF and then to the proxy frame,
+  // gathered for one reconstruction of all of them (Finish).
+  void ReadPoints(const Content& content, const Eigen::Matrix4d& ecef_from_tile) {
+    try {
+      const std::string bytes = ReadFile(content.path, kMaxMeshBytes);
+      const PntsTile tile = ParsePnts(bytes, content.path.string());
+      for (const Eigen::Vector3d& p : tile.positions) {
+        cloud_points_.push_back(ProxyFromEcef((ecef_from_tile * p.homogeneous()).head<3>(), content));
+      }
+      ++report_->contents_read["pnts"];
+      report_->points += static_cast<int>(tile.positions.size());
+      if (cloud_points_.size() > static_cast<size_t>(kMaxPointCloudPoints)) {
+        throw InputError("more than " + std::to_string(kMaxPointCloudPoints) + " points in the tileset's pnts contents (docs/limits.md)");
+      }
+    } catch (const InputError& error) {
+      if (content.where.empty()) throw;
+      throw InputError(content.where + ": " + error.what());
+    }
+  }
+
+  // The pnts contents' surface (proxy.reconstruction), its own group "points".
+  Mesh ReconstructPoints(const fs::path& path) {
+    if (cloud_points_.empty()) return Mesh();
+    PointCloud cloud;
+    Eigen::Vector3d lo = cloud_points_.front(), hi = lo;
+    for (const Eigen::Vector3d& p : cloud_points_) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    cloud.origin_m = (0.5 * (lo + hi)).array().round().matrix();
+    cloud.positions.reserve(cloud_points_.size());
+    for (const Eigen::Vector3d& p : cloud_points_) cloud.positions.push_back((p - cloud.origin_m).cast<float>());
+    const ReconstructionSpec& spec = options_.reconstruction;
+    ReconstructionOptions reconstruction;
+    reconstruction.method = ReconstructionMethodFromName(spec.method).value_or(ReconstructionMethod::kAlphaWrap);
+    reconstruction.resolution_m = spec.resolution_m;
+    reconstruction.source = path.string() + " (pnts contents)";
+    ReconstructionReport report;
+    Mesh mesh = ReconstructSurface(cloud, reconstruction, &report);
+    for (std::string& group : mesh.groups) group = "points";
+    report_->point_triangles = mesh.NumTriangles();
+    NOOK_LOG(kInfo) << path.filename().string() << ": pnts contents: " << report.BriefReport();
+    return mesh;
+  }
+
   void ReadGeometry(const Content& content, const TilesetFile& tileset, const Eigen::Matrix4d& ecef_from_tile) {
     const std::string type = content.gltf_json ? "gltf" : TileContentTypeName(content.type);
-    if (content.type == TileContentType::kPnts || content.type == TileContentType::kI3dm ||
-        content.type == TileContentType::kCmpt) {
+    if (content.type == TileContentType::kPnts) {
+      ReadPoints(content, ecef_from_tile);
+      return;
+    }
+    if (content.type == TileContentType::kI3dm || content.type == TileContentType::kCmpt) {
       ++report_->contents_skipped[type];
       return;
     }
@@ -616,7 +671,7 @@ std::string Tiles3dReport::BriefReport() const {
       out << (first ? "" : ", ") << count << " " << type;
       first = false;
     }
-    out << (contents_skipped.count("pnts") ? "; point clouds are not read as proxies" : "") << ")";
+    out << ")";
   }
   if (replaced_contents) out << ", " << replaced_contents << " coarser contents replaced by their children's";
   if (lod_error_m) out << ", stopped at geometricError <= " << *lod_error_m << " m (" << tiles_stopped_by_lod << " tiles)";

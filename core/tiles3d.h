@@ -8,8 +8,10 @@
 // (REPLACE parents are replaced by their children); proxy.lod_error_m stops the descent at the
 // first tile with content whose geometricError is at most that. Contents: b3dm (its embedded GLB,
 // RTC_CENTER), glb and gltf, read with assimp as LoadMesh reads glTF (materials, textures,
-// normals, uvs); i3dm and cmpt are skipped and counted, pnts (point clouds) too. Implicit tiling
-// (1.1) is refused.
+// normals, uvs); pnts point clouds (ParsePnts, core/tile_formats.h), whose points are placed like
+// vertices and reconstructed together into one surface, group "points" (options.reconstruction,
+// core/surface_reconstruction.h); i3dm and cmpt are skipped and counted. Implicit tiling (1.1) is
+// refused.
 //
 // Frames. Each content's glTF is placed as the specification's "glTF transforms" say: the glTF
 // node transforms, then glTF's y up turned to 3D Tiles' z up ((x, y, z) -> (x, -z, y); none when
@@ -82,6 +84,8 @@ struct Tiles3dReport {
   std::map<std::string, int> contents_read;     // by type: "b3dm", "glb", "gltf"
   std::map<std::string, int> contents_skipped;  // by type: "pnts", "i3dm", "cmpt"
   int triangles = 0;
+  int points = 0;            // of the pnts contents, reconstructed together (proxy.reconstruction)
+  int point_triangles = 0;   // of that surface (group "points")
   struct Content {
     std::string path;   // relative to the root tileset's folder: the mesh group's name
     std::string type;   // "b3dm", "glb", "gltf"

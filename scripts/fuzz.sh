@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fuzz one reader for a while: scripts/fuzz.sh TARGET SECONDS   (TARGET: mission, plan or mesh)
+# Fuzz one reader for a while: scripts/fuzz.sh TARGET SECONDS   (TARGET: mission, plan, mesh or point_cloud)
 # Configures build-fuzz with Debian's clang, ASan + UBSan (+ float-cast-overflow) and libFuzzer
 # (apt-get install clang libclang-rt-14-dev), builds fuzz_TARGET through the shared build lock and
 # runs it on the seeds in tests/fuzz/corpus/TARGET; new inputs go to build-fuzz/corpus/TARGET,
@@ -9,9 +9,9 @@
 # SECONDS: the same mutations on every machine, so CI cannot fail by chance on a fast one.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-target=${1:?usage: scripts/fuzz.sh mission|plan|mesh SECONDS}
+target=${1:?usage: scripts/fuzz.sh mission|plan|mesh|point_cloud SECONDS}
 seconds=${2:-60}
-case "$target" in mission|plan|mesh) ;; *) echo "unknown fuzz target: $target (mission, plan, mesh)" >&2; exit 2 ;; esac
+case "$target" in mission|plan|mesh|point_cloud) ;; *) echo "unknown fuzz target: $target (mission, plan, mesh, point_cloud)" >&2; exit 2 ;; esac
 build=${NOOK_FUZZ_BUILD:-build-fuzz}
 flags="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=undefined,float-cast-overflow -fsanitize=fuzzer-no-link -g -O1"
 if [ ! -f "$build/CMakeCache.txt" ]; then

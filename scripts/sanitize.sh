@@ -19,7 +19,7 @@ for file in tests/core/*_test.cc tests/reliability/*_test.cc; do
   tests+=("${name%_test.cc}")
 done
 tests+=(apps/validate apps/cli preflight/cli)
-targets=(nook fuzz_mission fuzz_plan fuzz_mesh)
+targets=(nook fuzz_mission fuzz_plan fuzz_mesh fuzz_point_cloud)
 for test in "${tests[@]}"; do targets+=("test_${test/\//_}"); done
 regex="^($(IFS='|'; echo "${tests[*]}"))\$"
 
@@ -28,6 +28,8 @@ regex="^($(IFS='|'; echo "${tests[*]}"))\$"
 # A unity build (CMakeLists.txt lists the folders that cannot) halves the compile time of core/.
 sanitize="-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all -fno-omit-frame-pointer"
 sanitize+=" -fsanitize=fuzzer-no-link"
+# UBSan reports inside CGAL's headers are CGAL's (scripts/ubsan_ignore.txt says which).
+sanitize+=" -fsanitize-ignorelist=$PWD/scripts/ubsan_ignore.txt"
 start=$SECONDS
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
@@ -47,8 +49,8 @@ ctest --test-dir "$build" --output-on-failure -j"$jobs" --timeout 900 -R "$regex
 tested=$SECONDS
 
 # Inputs per target: mesh loading runs ~100 inputs/s under ASan here, the JSON readers ~2,000.
-declare -A fuzz_runs=([mission]=20000 [plan]=20000 [mesh]=1500)
-for target in mission plan mesh; do
+declare -A fuzz_runs=([mission]=20000 [plan]=20000 [mesh]=1500 [point_cloud]=5000)
+for target in mission plan mesh point_cloud; do
   NOOK_FUZZ_BUILD="$build" NOOK_FUZZ_RUNS="${fuzz_runs[$target]}" bash scripts/fuzz.sh "$target" 0
 done
 fuzzed=$SECONDS

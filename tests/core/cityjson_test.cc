@@ -332,7 +332,7 @@ TEST(CityJsonTest, MissionTakesTheGeoreferenceFromTheFile) {
             m + ": proxy.crs = \"EPSG:32632\": the CityJSON file is in EPSG:2056 (metadata.referenceSystem "
                 "\"https://www.opengis.net/def/crs/EPSG/0/2056\"); leave proxy.crs out or give EPSG:2056");
   Write(dir / "bad.json", MissionOn({{"path", "cube.city.json"}, {"format", "gml"}}));
-  EXPECT_EQ(MissionError(dir / "bad.json"), m + ": proxy.format = \"gml\": must be \"auto\", \"assimp\", \"cityjson\" or \"3dtiles\"");
+  EXPECT_EQ(MissionError(dir / "bad.json"), m + ": proxy.format = \"gml\": must be \"auto\", \"assimp\", \"cityjson\", \"3dtiles\", \"osgb\", \"dem\" or \"points\"");
   Write(dir / "bad.json", MissionOn({{"path", "cube.city.json"}, {"lod", "high"}}));
   EXPECT_NE(MissionError(dir / "bad.json").find(m + ": proxy.lod = \"high\": must be a LoD such as"), std::string::npos)
       << MissionError(dir / "bad.json");

@@ -316,12 +316,12 @@ TEST(Tiles3dTest, TileJsonErrorsNameTheJsonPath) {
   error = LoadError(dir / "local.json");
   EXPECT_NE(error.find("local.json: root.boundingVolume: the tileset's centre"), std::string::npos) << error;
   EXPECT_NE(error.find("not placed on the Earth"), std::string::npos) << error;
-  // Point clouds skipped and counted; nothing else: no triangles.
+  // A point-cloud content is read (ParsePnts): one without POINTS_LENGTH is refused, naming it.
   WriteBytes(dir / "p.pnts", "pnts" + U32(1) + U32(28) + std::string(16, '\0'));
   WriteJson(dir / "points.json", Tileset({{"transform", Column(EnuFrame(45, 9, 100))}, {"content", {{"uri", "p.pnts"}}}}));
   error = LoadError(dir / "points.json");
-  EXPECT_NE(error.find("no content holds triangles"), std::string::npos) << error;
-  EXPECT_NE(error.find("1 skipped (1 pnts; point clouds are not read as proxies)"), std::string::npos) << error;
+  EXPECT_NE(error.find("points.json: root.content.uri"), std::string::npos) << error;
+  EXPECT_NE(error.find("p.pnts"), std::string::npos) << error;
 }
 
 TEST(Tiles3dTest, MissionTakesCrsAndOffsetFromTheTileset) {
@@ -357,7 +357,7 @@ TEST(Tiles3dTest, MissionTakesCrsAndOffsetFromTheTileset) {
   const std::string given = error_of({{"path", "tileset.json"}, {"crs", "EPSG:32756+5773"}, {"format", "3dtiles"}});
   EXPECT_EQ(given, "(no error)");
   std::ofstream(dir / "box.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-  EXPECT_NE(error_of({{"path", "box.obj"}, {"lod_error_m", 1}}).find("proxy.lod_error_m: applies to 3D Tiles proxies"),
+  EXPECT_NE(error_of({{"path", "box.obj"}, {"lod_error_m", 1}}).find("proxy.lod_error_m: applies to 3D Tiles and OSGB proxies"),
             std::string::npos);
 }
 
@@ -416,7 +416,10 @@ TEST(Tiles3dTest, CesiumRequestVolumeSample) {
   EXPECT_EQ(report.tilesets, 2);
   EXPECT_EQ(report.external_tilesets, 1);
   EXPECT_EQ(report.contents_read.at("b3dm"), 5);
-  EXPECT_EQ(report.contents_skipped.at("pnts"), 1);
+  // The pnts tile's 125,000 points, reconstructed (alpha wrap, 0.25 m) into the group "points".
+  EXPECT_EQ(report.contents_read.at("pnts"), 1);
+  EXPECT_EQ(report.points, 125000);
+  EXPECT_GT(report.point_triangles, 100);
 
   // Triangles per content: those of the GLB's accessors, in the report and in the mesh's groups.
   const MeshStatistics stats = ComputeMeshStatistics(mesh);
@@ -430,7 +433,7 @@ TEST(Tiles3dTest, CesiumRequestVolumeSample) {
     EXPECT_EQ(stats.triangles_per_group[group - mesh.groups.begin()], expected) << content.path;
     total += expected;
   }
-  EXPECT_EQ(mesh.NumTriangles(), total);
+  EXPECT_EQ(mesh.NumTriangles(), total + report.point_triangles);
   EXPECT_EQ(total, 4 * 120 + 66094);
 
   // Every vertex inside the bounding regions, converted to the proxy frame: the root's (all),
@@ -438,7 +441,8 @@ TEST(Tiles3dTest, CesiumRequestVolumeSample) {
   const json root = json::parse(ReadFile(dir / "tileset.json"));
   const json city = json::parse(ReadFile(dir / "city" / "tileset.json"));
   const Georeference georeference(report.crs, report.offset_m);
-  std::map<std::string, json> region_of = {{"building.b3dm", root["root"]["boundingVolume"]["region"]}};
+  std::map<std::string, json> region_of = {{"building.b3dm", root["root"]["boundingVolume"]["region"]},
+                                           {"points", root["root"]["boundingVolume"]["region"]}};
   for (const json& tile : city["root"]["children"]) region_of["city/" + tile["content"]["uri"].get<std::string>()] = tile["boundingVolume"]["region"];
   // The building's top is 0.1 m above the root region's 67.01 m: its glTF reaches 13.4218, its
   // bounding box 13.402 (x 5).
