@@ -54,6 +54,22 @@ bool ColumnClear(const SafetyChecker& safety, const Eigen::Vector3d& takeoff, co
   return !safety.CrossesProxy(foot, top) && safety.SegmentSafe(top, top);
 }
 
+namespace {
+
+// The ground field interpolates between its cells, so over rough terrain (a DSM) it lies up to
+// decimetres off the mesh. A chosen site stands on the surface itself where that lies within
+// the survey tolerance of the field, so that no check finds the column crossing the ground it
+// starts from.
+Eigen::Vector3d OnTheSurface(const RayCaster& caster, const Eigen::Vector3d& point) {
+  if (caster.mesh().NumTriangles() == 0) return point;
+  const Ray down{point + Eigen::Vector3d::UnitZ() * kTakeoffSurveyToleranceM, -Eigen::Vector3d::UnitZ(), 0.0,
+                 2 * kTakeoffSurveyToleranceM};
+  const RayHit hit = caster.Intersect(down);
+  return hit.hit && hit.normal.z() > 0 ? hit.point_m : point;
+}
+
+}  // namespace
+
 std::optional<Eigen::Vector3d> TakeoffBeside(const Mission& mission, const RayCaster& caster, const GroundModel& ground,
                                              const std::vector<const Viewpoint*>& viewpoints,
                                              const TakeoffSiteOptions& options) {
@@ -100,7 +116,7 @@ std::optional<Eigen::Vector3d> TakeoffBeside(const Mission& mission, const RayCa
   const bool empty_mesh = caster.mesh().NumTriangles() == 0;
   for (const auto& [distance, i] : order) {
     const Eigen::Vector2d& xy = candidates[i];
-    const Eigen::Vector3d takeoff(xy.x(), xy.y(), ground.empty() ? 0.0 : ground.HeightAt(xy));
+    const Eigen::Vector3d takeoff = OnTheSurface(caster, {xy.x(), xy.y(), ground.empty() ? 0.0 : ground.HeightAt(xy)});
     if (!empty_mesh && caster.IsInside(takeoff + Eigen::Vector3d(0, 0, 0.5))) continue;
     const SafetyChecker safety(caster, mission.flight, clearance, takeoff, &ground);
     const auto top = SafeHeight(safety, takeoff, options.margin_m);
