@@ -41,5 +41,6 @@ Command MakeTourCommand();
 Command MakeBaselineCommand();
 Command MakeCheckCommand();
 Command MakeSubmitCommand();
+Command MakeRehearseCommand();
 
 }  // namespace nook::cli

@@ -43,6 +43,8 @@ Command MakeRenderCommand() {
             app.add_option("--format", options.format, "jpg or png")->check(CLI::IsMember({"jpg", "png"}));
             app.add_option("--jpeg-quality", options.jpeg_quality, "JPEG quality 1-100");
             app.add_flag("--no-shading", [&](int64_t) { options.render.shading = false; }, "render albedo");
+            app.add_flag("--no-world-detail", [&](int64_t) { options.render.world_detail = false; },
+                         "render the bundled assets' tiling textures without their world-space detail");
             app.add_flag("--no-overview", [&](int64_t) { options.overview = options.contact_sheet = false; },
                          "skip the contact sheet and overview");
             AddLogOptions(app);

@@ -16,7 +16,7 @@ const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       MakeValidateCommand(), MakeInfoCommand(),   MakeAssetCommand(),    MakePlanCommand(),
       MakeCheckCommand(),
-      MakeBaselineCommand(), MakeTourCommand(),   MakeRenderCommand(),   MakeEvaluateCommand(),
+      MakeBaselineCommand(), MakeTourCommand(),   MakeRenderCommand(),   MakeRehearseCommand(), MakeEvaluateCommand(),
       MakeCompareCommand(),  MakeOrthoCommand(),  MakeRunCommand(),      MakeDemoCommand(),
       MakeSubmitCommand(),   MakeVersionCommand(),
   };

@@ -89,6 +89,8 @@ ordered_json PlanningOptionsJson(const refinement::PlanningOptions& o) {
 ordered_json ImageSetOptionsJson(const ImageSetOptions& o) {
   return {{"backend", RenderBackendName(o.render.backend)},
           {"shading", o.render.shading},
+          {"world_detail", o.render.world_detail},
+          {"world_detail_contrast", o.render.world_detail_contrast},
           {"msaa_samples", o.render.msaa_samples},
           {"scale", o.scale},
           {"width_px", o.width_px},

@@ -30,6 +30,8 @@ target_include_directories(nook_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
 target_link_libraries(nook_opencv INTERFACE ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY}
                       ${OPENCV_core_LIBRARY})
 add_library(nook::opencv ALIAS nook_opencv)
+# SIFT, for the test that checks rendered photos' feature matches against the true geometry.
+find_library(OPENCV_features2d_LIBRARY opencv_features2d)
 
 if(NOOK_BUILD_TESTS)
   find_package(GTest REQUIRED)

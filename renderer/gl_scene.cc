@@ -10,6 +10,7 @@
 
 #include "core/logging.h"
 #include "renderer/gl_util.h"
+#include "renderer/world_detail.h"
 
 namespace nook {
 namespace {
@@ -78,6 +79,7 @@ GlScene::GlScene(const GladGLContext& gl, const Mesh& mesh) {
   GLint max_texture = 4096;
   gl.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_texture);
   std::vector<GLuint> texture_of_material(mesh.materials.size(), 0);
+  std::vector<bool> detail_of_material(mesh.materials.size(), false);
   for (size_t m = 0; m < mesh.materials.size(); ++m) {
     const Material& material = mesh.materials[m];
     if (material.diffuse_texture.empty()) continue;
@@ -87,6 +89,7 @@ GlScene::GlScene(const GladGLContext& gl, const Mesh& mesh) {
     }
     texture_of_material[m] = LoadTexture(gl, material.diffuse_texture, max_texture);
     if (texture_of_material[m]) textures_.push_back(texture_of_material[m]);
+    detail_of_material[m] = texture_of_material[m] && TextureAsksForWorldDetail(material.diffuse_texture);
   }
   for (size_t i = 0; i < draw_to_mesh_.size();) {
     const int material = mesh.triangle_material[draw_to_mesh_[i]];
@@ -97,6 +100,7 @@ GlScene::GlScene(const GladGLContext& gl, const Mesh& mesh) {
     range.first_triangle = static_cast<int>(i);
     range.triangle_count = static_cast<int>(end - i);
     range.texture = mesh.uvs.empty() ? 0 : texture_of_material[material];
+    range.world_detail = range.texture && detail_of_material[material];
     const Eigen::Vector3f& kd = mesh.materials[material].diffuse_rgb;
     range.diffuse_linear = Eigen::Vector3f(SrgbToLinear(kd.x()), SrgbToLinear(kd.y()), SrgbToLinear(kd.z()));
     ranges_.push_back(range);

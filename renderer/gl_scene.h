@@ -13,7 +13,8 @@ namespace nook {
 class GlScene {
  public:
   // Uploads `mesh` through `gl` (the context must be current). Missing or unreadable textures fall
-  // back to the material colour with a warning.
+  // back to the material colour with a warning. Each textured range notes whether its texture asks
+  // for world-space detail.
   GlScene(const GladGLContext& gl, const Mesh& mesh);
   void Destroy(const GladGLContext& gl);
 
@@ -22,6 +23,7 @@ class GlScene {
     int first_triangle = 0;  // in draw order
     int triangle_count = 0;
     GLuint texture = 0;      // 0 when untextured
+    bool world_detail = false;  // the texture asks for world-space detail (world_detail.h)
     Eigen::Vector3f diffuse_linear = Eigen::Vector3f::Ones();
   };
 

@@ -70,6 +70,7 @@ struct Renderer::Impl {
   // Uniform locations, looked up once; the options' uniforms are set once at construction.
   struct {
     GLint model_view = -1, projection = -1, sun_in_view = -1, orthographic = -1, has_texture = -1, diffuse = -1;
+    GLint world_detail = -1;
   } color_uniforms;
   struct {
     GLint model_view = -1, projection = -1;
@@ -180,6 +181,7 @@ struct Renderer::Impl {
       g.ActiveTexture(GL_TEXTURE0);
       for (const GlScene::DrawRange& range : scene->ranges()) {
         g.Uniform1i(color_uniforms.has_texture, range.texture ? 1 : 0);
+        g.Uniform1i(color_uniforms.world_detail, options.world_detail && range.world_detail ? 1 : 0);
         g.BindTexture(GL_TEXTURE_2D, range.texture);
         g.Uniform3f(color_uniforms.diffuse, range.diffuse_linear.x(), range.diffuse_linear.y(), range.diffuse_linear.z());
         g.DrawElements(GL_TRIANGLES, range.triangle_count * 3, GL_UNSIGNED_INT,
@@ -310,13 +312,15 @@ Renderer::Renderer(const Mesh& mesh, const RenderOptions& options) : impl_(std::
   const GLuint color = impl_->color_program, attribute = impl_->attribute_program;
   impl_->color_uniforms = {g.GetUniformLocation(color, "model_view"), g.GetUniformLocation(color, "projection"),
                            g.GetUniformLocation(color, "sun_in_view"), g.GetUniformLocation(color, "orthographic"),
-                           g.GetUniformLocation(color, "has_texture"), g.GetUniformLocation(color, "diffuse_color")};
+                           g.GetUniformLocation(color, "has_texture"), g.GetUniformLocation(color, "diffuse_color"),
+                           g.GetUniformLocation(color, "world_detail")};
   impl_->attribute_uniforms = {g.GetUniformLocation(attribute, "model_view"),
                                g.GetUniformLocation(attribute, "projection")};
   g.UseProgram(color);
   g.Uniform1f(g.GetUniformLocation(color, "ambient"), static_cast<float>(options.ambient));
   g.Uniform1i(g.GetUniformLocation(color, "shading"), options.shading ? 1 : 0);
   g.Uniform1i(g.GetUniformLocation(color, "diffuse_texture"), 0);
+  g.Uniform1f(g.GetUniformLocation(color, "world_detail_contrast"), static_cast<float>(options.world_detail_contrast));
   g.UseProgram(0);
   const Eigen::Vector3f& bg = options.background_rgb;
   impl_->clear_linear = Eigen::Vector3f(SrgbToLinear(bg.x()), SrgbToLinear(bg.y()), SrgbToLinear(bg.z()));

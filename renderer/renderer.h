@@ -26,6 +26,10 @@ struct RenderOptions {
   double ambient = 0.35;                            // ambient share of the light, [0, 1]
   Eigen::Vector3f background_rgb{0.55f, 0.62f, 0.72f};  // sRGB [0,1]
   int msaa_samples = 4;                             // colour only; 0/1 disables
+  // World-space detail (world_detail.h) on the materials whose texture asks for it; false renders
+  // every texture as it is.
+  bool world_detail = true;
+  double world_detail_contrast = 0.5;               // amplitude of each of its 8 octaves, [0, 1]
   double near_m = 0.05;
   double far_m = 5000.0;
 };

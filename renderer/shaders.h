@@ -3,7 +3,8 @@
 
 namespace nook::shaders {
 
-// Colour pass: textured, vertex-coloured, sun + ambient, linear output into an sRGB target.
+// Colour pass: textured, vertex-coloured, world-space detail where a material asks for it
+// (world_detail.h), sun + ambient, linear output into an sRGB target.
 extern const char* const kColorVertex;
 extern const char* const kColorFragment;
 // Attribute pass (never multisampled): triangle id and z-depth of the nearest surface.

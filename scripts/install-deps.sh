@@ -9,6 +9,7 @@ packages=(
   libembree-dev libtbb-dev         # ray casting
   libosmesa6-dev libegl-dev libegl-mesa0 libgl1-mesa-dri libgl-dev   # off-screen OpenGL
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-stitching-dev
+  libopencv-features2d-dev         # tests: SIFT matches of rendered photos against the true geometry
   libassimp-dev libeigen3-dev
   libproj-dev proj-bin proj-data   # georeference (cs2cs for tests)
   libgdal-dev gdal-bin             # GeoTIFF, OGR checks in tests; DEM terrain proxies
@@ -17,7 +18,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libzip-dev
   libexiv2-dev                     # EXIF GPS + DJI XMP in rendered JPEGs
   libgtest-dev libgmock-dev
-  colmap                           # tests: colmap model_converter reads our text model (CPU only)
+  colmap libsqlite3-dev            # nook rehearse (CPU SfM, its database); tests: model_converter
   unzip zlib1g-dev                 # tests unzip the DJI KMZ; zlib compresses the report PNGs
   clang libclang-rt-14-dev lld     # scripts/sanitize.sh, scripts/fuzz.sh: ASan, UBSan, libFuzzer runtimes
   slurmctld slurmd slurm-client munge   # apps/slurm_array: nook submit slurm on a single-node cluster

@@ -15,6 +15,13 @@ foreach(module ${NOOK_TEST_MODULES})
     elseif(module STREQUAL "renderer")
       # Renderer tests read images and photo metadata back with the libraries users' tools use.
       set(deps nook::renderer nook::opencv exiv2lib)
+      if(name STREQUAL "world_detail")
+        if(NOT OPENCV_features2d_LIBRARY)
+          message(STATUS "renderer/world_detail test skipped: no opencv_features2d (libopencv-features2d-dev)")
+          continue()
+        endif()
+        list(APPEND deps ${OPENCV_features2d_LIBRARY})
+      endif()
     elseif(module STREQUAL "core" AND name STREQUAL "osgb")
       # Builds OSGB tile sets with OpenSceneGraph and checks ENU placement against PROJ directly.
       set(deps nook::core nook_openscenegraph PROJ::proj)

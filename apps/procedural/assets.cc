@@ -7,6 +7,7 @@
 #include "core/file_util.h"
 #include "core/logging.h"
 #include "core/obj_writer.h"
+#include "renderer/world_detail.h"
 
 namespace nook::procedural {
 
@@ -64,7 +65,8 @@ GeneratedAsset GenerateAsset(const std::string& name, const fs::path& out_dir) {
   for (const TextureJob& job : model.textures) {
     const fs::path path = dir / job.file_name;
     NOOK_LOG(kDebug) << "rendering texture " << path.string();
-    WriteFileAtomically(path, EncodeJpeg(job.render(), kJpegQuality));
+    // The textures tile every few metres: they ask the renderer for detail unique over the model.
+    WriteFileAtomically(path, EncodeJpeg(job.render(), kJpegQuality, kWorldDetailMarker));
     result.texture_paths.push_back(path);
   }
   for (Material& material : model.mesh.materials) {

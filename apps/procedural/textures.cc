@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <string>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -28,7 +30,26 @@ RgbImage RenderTexture(int size_px, double tile_m,
   return image;
 }
 
-std::string EncodeJpeg(const RgbImage& image, int quality) {
+namespace {
+
+// Inserts a COM segment after SOI and, when present, the JFIF APP0 segment that must follow SOI.
+std::string WithComment(std::string jpeg, const std::string& comment) {
+  NOOK_CHECK(comment.size() <= 65533) << "JPEG comment of " << comment.size() << " bytes";
+  NOOK_CHECK(jpeg.size() >= 4 && static_cast<uint8_t>(jpeg[0]) == 0xFF && static_cast<uint8_t>(jpeg[1]) == 0xD8);
+  size_t at = 2;
+  if (static_cast<uint8_t>(jpeg[2]) == 0xFF && static_cast<uint8_t>(jpeg[3]) == 0xE0 && jpeg.size() >= 6) {
+    at += 2 + ((static_cast<uint8_t>(jpeg[4]) << 8) | static_cast<uint8_t>(jpeg[5]));
+  }
+  const size_t length = comment.size() + 2;
+  std::string segment = {'\xFF', '\xFE', static_cast<char>(length >> 8), static_cast<char>(length & 0xFF)};
+  segment += comment;
+  jpeg.insert(std::min(at, jpeg.size()), segment);
+  return jpeg;
+}
+
+}  // namespace
+
+std::string EncodeJpeg(const RgbImage& image, int quality, const std::string& comment) {
   NOOK_CHECK(image.width > 0 && image.height > 0 &&
              image.rgb.size() == static_cast<size_t>(image.width) * image.height * 3);
   cv::Mat bgr(image.height, image.width, CV_8UC3);
@@ -45,7 +66,8 @@ std::string EncodeJpeg(const RgbImage& image, int quality) {
   const std::vector<int> params = {cv::IMWRITE_JPEG_QUALITY, std::clamp(quality, 1, 100),
                                    cv::IMWRITE_JPEG_OPTIMIZE, 1};
   NOOK_CHECK(cv::imencode(".jpg", bgr, bytes, params)) << "JPEG encoding failed";
-  return std::string(bytes.begin(), bytes.end());
+  std::string jpeg(bytes.begin(), bytes.end());
+  return comment.empty() ? jpeg : WithComment(std::move(jpeg), comment);
 }
 
 }  // namespace nook::procedural

@@ -28,8 +28,10 @@ struct RgbImage {
 RgbImage RenderTexture(int size_px, double tile_m,
                        const std::function<Eigen::Vector3f(double u_m, double v_m)>& shade);
 
-// JPEG bytes (libjpeg through OpenCV; deterministic for equal input). quality in [1, 100].
-std::string EncodeJpeg(const RgbImage& image, int quality);
+// JPEG bytes (libjpeg through OpenCV; deterministic for equal input). quality in [1, 100]. A
+// non-empty `comment` (at most 65533 bytes) is written as a COM segment after the JFIF header
+// (renderer/world_detail.h reads one).
+std::string EncodeJpeg(const RgbImage& image, int quality, const std::string& comment = "");
 
 // Running-bond brickwork: `bricks_per_row` bricks across and `courses` courses up the tile.
 struct BrickStyle {
