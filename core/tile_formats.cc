@@ -20,7 +20,7 @@ std::uint32_t U32(std::string_view bytes, std::size_t offset) {
 
 constexpr std::size_t kTileHeaderBytes = 28;  // b3dm and pnts share the header's layout
 
-[[noreturn]] void Fail(const std::string& name, const std::string& message, const char* format = "b3dm") {
+[[noreturn]] void FailTile(const std::string& name, const std::string& message, const char* format = "b3dm") {
   throw InputError(name + ": " + format + ": " + message);
 }
 
@@ -45,18 +45,18 @@ Eigen::Vector3d ReadGlobalVec3(const nlohmann::json& value, std::string_view bin
   } else if (value.is_object() && value.contains("byteOffset") && value["byteOffset"].is_number_unsigned()) {
     const std::uint64_t offset = value["byteOffset"].get<std::uint64_t>();
     if (offset > binary.size() || binary.size() - offset < 12) {
-      Fail(name,
+      FailTile(name,
            "feature table " + semantic + ".byteOffset = " + std::to_string(offset) + ": 12 bytes there run past the " +
                std::to_string(binary.size()) + "-byte feature table binary",
            format);
     }
     vector = Eigen::Vector3d(F32(binary, offset), F32(binary, offset + 4), F32(binary, offset + 8));
   } else {
-    Fail(name, "feature table " + semantic + " = " + ShortJson(value) + ": must be [x, y, z] or {\"byteOffset\": n}",
+    FailTile(name, "feature table " + semantic + " = " + ShortJson(value) + ": must be [x, y, z] or {\"byteOffset\": n}",
          format);
   }
   if (!vector.allFinite() || vector.cwiseAbs().maxCoeff() > kMaxCrsCoordinateM) {
-    Fail(name, "feature table " + semantic + " = " + ShortJson(value) + ": must be three finite numbers within +-1e8 m",
+    FailTile(name, "feature table " + semantic + " = " + ShortJson(value) + ": must be three finite numbers within +-1e8 m",
          format);
   }
   return vector;
@@ -101,14 +101,14 @@ TileContentType SniffTileContent(std::string_view first_bytes) {
 
 B3dmTile ParseB3dm(std::string_view bytes, const std::string& name) {
   if (bytes.size() < kTileHeaderBytes) {
-    Fail(name, "a file of " + std::to_string(bytes.size()) + " bytes, shorter than the 28-byte header");
+    FailTile(name, "a file of " + std::to_string(bytes.size()) + " bytes, shorter than the 28-byte header");
   }
-  if (bytes.substr(0, 4) != "b3dm") Fail(name, "does not start with \"b3dm\"");
+  if (bytes.substr(0, 4) != "b3dm") FailTile(name, "does not start with \"b3dm\"");
   const std::uint32_t version = U32(bytes, 4);
-  if (version != 1) Fail(name, "header version " + std::to_string(version) + "; version 1 is read");
+  if (version != 1) FailTile(name, "header version " + std::to_string(version) + "; version 1 is read");
   const std::uint64_t byte_length = U32(bytes, 8);
   if (byte_length > bytes.size()) {
-    Fail(name, "header byteLength " + std::to_string(byte_length) + "; the file has " + std::to_string(bytes.size()) +
+    FailTile(name, "header byteLength " + std::to_string(byte_length) + "; the file has " + std::to_string(bytes.size()) +
                    " bytes (a truncated or corrupt file)");
   }
   const std::uint64_t feature_json = U32(bytes, 12), feature_binary = U32(bytes, 16);
@@ -118,10 +118,10 @@ B3dmTile ParseB3dm(std::string_view bytes, const std::string& name) {
     // Before 1.0 the header was 20 or 24 bytes (batchLength, batchTableByteLength): the GLB's
     // magic then sits where the later lengths are.
     if (bytes.substr(20, 4) == "glTF" || bytes.substr(24, 4) == "glTF") {
-      Fail(name, "the header is of the layout before 3D Tiles 1.0 (20 or 24 bytes); not read (convert the tileset with "
+      FailTile(name, "the header is of the layout before 3D Tiles 1.0 (20 or 24 bytes); not read (convert the tileset with "
                  "3d-tiles-tools upgrade)");
     }
-    Fail(name, "the feature table (" + std::to_string(feature_json) + " + " + std::to_string(feature_binary) +
+    FailTile(name, "the feature table (" + std::to_string(feature_json) + " + " + std::to_string(feature_binary) +
                    " bytes) and batch table (" + std::to_string(batch_json) + " + " + std::to_string(batch_binary) +
                    " bytes) end at byte " + std::to_string(tables_end) + ", past the header's byteLength " +
                    std::to_string(byte_length));
@@ -129,7 +129,7 @@ B3dmTile ParseB3dm(std::string_view bytes, const std::string& name) {
   B3dmTile tile;
   tile.glb = bytes.substr(tables_end, byte_length - tables_end);
   if (tile.glb.size() < 12 || tile.glb.substr(0, 4) != "glTF") {
-    Fail(name, "no binary glTF after the tables (" + std::to_string(tile.glb.size()) + " bytes there" +
+    FailTile(name, "no binary glTF after the tables (" + std::to_string(tile.glb.size()) + " bytes there" +
                    (tile.glb.size() >= 4 ? ", not starting with \"glTF\")" : ")"));
   }
   if (feature_json > 0) {
@@ -137,13 +137,13 @@ B3dmTile ParseB3dm(std::string_view bytes, const std::string& name) {
     // Padded to 8 bytes with spaces (the spec) or NULs (some writers).
     while (!text.empty() && (text.back() == ' ' || text.back() == '\0')) text.pop_back();
     const nlohmann::json table = ParseJsonStrict(text, name + ": b3dm feature table JSON");
-    if (!table.is_object()) Fail(name, "the feature table JSON is not an object");
+    if (!table.is_object()) FailTile(name, "the feature table JSON is not an object");
     const std::string_view binary = bytes.substr(kTileHeaderBytes + feature_json, feature_binary);
     if (table.contains("RTC_CENTER")) tile.rtc_center = ReadRtcCenter(table["RTC_CENTER"], binary, name);
     if (table.contains("BATCH_LENGTH")) {
       const nlohmann::json& length = table["BATCH_LENGTH"];
       if (!length.is_number_unsigned() || length.get<std::uint64_t>() > kMaxMeshElements) {
-        Fail(name, "feature table BATCH_LENGTH = " + ShortJson(length) + ": must be a count (an integer >= 0)");
+        FailTile(name, "feature table BATCH_LENGTH = " + ShortJson(length) + ": must be a count (an integer >= 0)");
       }
       tile.batch_length = static_cast<int>(length.get<std::uint64_t>());
     }
@@ -155,7 +155,7 @@ namespace {
 
 constexpr auto kMaxPntsPoints = static_cast<std::uint64_t>(kMaxPointCloudPoints);
 
-[[noreturn]] void FailPnts(const std::string& name, const std::string& message) { Fail(name, message, "pnts"); }
+[[noreturn]] void FailPnts(const std::string& name, const std::string& message) { FailTile(name, message, "pnts"); }
 
 // Where a per-point property lies in the feature table binary: {"byteOffset": n}, checked to hold
 // `points` x `bytes_per_point` bytes.
