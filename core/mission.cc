@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 #include <fstream>
+#include <initializer_list>
 
 #include "core/cityjson.h"
 #include "core/dem_terrain.h"
@@ -256,14 +257,36 @@ bool SameCrs(const std::string& mission, const std::string& file) {
   return upper == file || upper.rfind(file + "+", 0) == 0;
 }
 
+// A path of the mission file: absolute, or relative to the mission's folder.
+fs::path ResolveBeside(const fs::path& mission_dir, const std::string& path) {
+  return (fs::path(path).is_absolute() ? fs::path(path) : mission_dir / path).lexically_normal();
+}
+
+// Keys of proxy that do not apply to its format: each refused with `why`.
+void RefuseKeys(const JsonReader& proxy, std::initializer_list<const char*> keys, const std::string& why) {
+  for (const char* key : keys) {
+    if (proxy.Has(key)) proxy.FailAt(key, why);
+  }
+}
+
+// The georeference a file carries where the mission gives none: `read(crs)` returns its frame
+// (crs, default_offset_m); a refusal names proxy.crs when the mission gave one, else proxy.path.
+template <typename ReadFrame>
+void TakeFrameWhereMissing(const JsonReader& proxy, ProxySpec* spec, ReadFrame&& read) {
+  decltype(read(spec->crs)) frame;
+  try {
+    frame = read(spec->crs);
+  } catch (const InputError& error) {
+    proxy.FailAt(proxy.Has("crs") ? "crs" : "path", error.what());
+  }
+  if (!proxy.Has("crs")) spec->crs = frame.crs;
+  if (!proxy.Has("offset_m")) spec->offset_m = frame.default_offset_m;
+}
+
 // A CityJSON proxy's keys: its LoD, no up axis or unit scale (Z up, CRS units), and its
 // georeference from the file where the mission gives none.
 void ReadCityJsonProxy(const JsonReader& proxy, ProxySpec* spec) {
-  for (const char* key : {"up", "unit_scale"}) {
-    if (proxy.Has(key)) {
-      proxy.FailAt(key, "does not apply to a CityJSON proxy (Z up, in its CRS's units): leave it out");
-    }
-  }
+  RefuseKeys(proxy, {"up", "unit_scale"}, "does not apply to a CityJSON proxy (Z up, in its CRS's units): leave it out");
   if (proxy.Has("lod")) {
     const nlohmann::json& value = proxy.value()["lod"];
     std::string lod;
@@ -312,12 +335,8 @@ void ReadLodError(const JsonReader& proxy, ProxySpec* spec) {
 // georeference from the tileset where the mission gives none: the UTM zone of its centre and the
 // centre rounded to whole metres, so the proxy frame holds the tileset near its origin.
 void ReadTiles3dProxy(const JsonReader& proxy, ProxySpec* spec) {
-  for (const char* key : {"up", "unit_scale"}) {
-    if (proxy.Has(key)) {
-      proxy.FailAt(key, "does not apply to a 3D Tiles proxy (ECEF metres, converted to proxy.crs): leave it out");
-    }
-  }
-  if (proxy.Has("lod")) proxy.FailAt("lod", "applies to CityJSON proxies; a 3D Tiles proxy takes proxy.lod_error_m");
+  RefuseKeys(proxy, {"up", "unit_scale"}, "does not apply to a 3D Tiles proxy (ECEF metres, converted to proxy.crs): leave it out");
+  RefuseKeys(proxy, {"lod"}, "applies to CityJSON proxies; a 3D Tiles proxy takes proxy.lod_error_m");
   ReadLodError(proxy, spec);
   TilesetHeader header;
   try {
@@ -333,9 +352,7 @@ void ReadTiles3dProxy(const JsonReader& proxy, ProxySpec* spec) {
 // A DEM proxy's keys: its grid step and extent, no up axis, unit scale or LoD, and its
 // georeference from the raster where the mission gives none (its CRS, its centre rounded).
 void ReadDemProxy(const JsonReader& proxy, ProxySpec* spec) {
-  for (const char* key : {"up", "unit_scale", "lod"}) {
-    if (proxy.Has(key)) proxy.FailAt(key, "does not apply to a DEM proxy (heights in its CRS): leave it out");
-  }
+  RefuseKeys(proxy, {"up", "unit_scale", "lod"}, "does not apply to a DEM proxy (heights in its CRS): leave it out");
   if (proxy.Has("resolution_m")) {
     spec->resolution_m = proxy.Number("resolution_m");
     if (!(spec->resolution_m >= 0)) proxy.FailAt("resolution_m", "must be >= 0 (0 = the DEM's pixel)");
@@ -347,41 +364,23 @@ void ReadDemProxy(const JsonReader& proxy, ProxySpec* spec) {
     }
     spec->extent = std::array<double, 4>{e[0], e[1], e[2], e[3]};
   }
-  DemFrame frame;
-  try {
-    frame = ReadDemFrame(spec->path, spec->crs);
-  } catch (const InputError& error) {
-    proxy.FailAt(proxy.Has("crs") ? "crs" : "path", error.what());
-  }
-  if (!proxy.Has("crs")) spec->crs = frame.crs;
-  if (!proxy.Has("offset_m")) spec->offset_m = frame.default_offset_m;
+  TakeFrameWhereMissing(proxy, spec, [&](const std::string& crs) { return ReadDemFrame(spec->path, crs); });
 }
 
 // An OSGB proxy's keys: its lod_error_m, no up axis, unit scale or LoD (metres, Z up), and its
 // georeference from metadata.xml where the mission gives none (the SRS, or the UTM zone of an
 // ENU origin, and the SRSOrigin rounded).
 void ReadOsgbProxy(const JsonReader& proxy, ProxySpec* spec) {
-  for (const char* key : {"up", "unit_scale"}) {
-    if (proxy.Has(key)) proxy.FailAt(key, "does not apply to an OSGB proxy (metres, Z up): leave it out");
-  }
-  if (proxy.Has("lod")) proxy.FailAt("lod", "applies to CityJSON proxies; an OSGB proxy takes proxy.lod_error_m");
+  RefuseKeys(proxy, {"up", "unit_scale"}, "does not apply to an OSGB proxy (metres, Z up): leave it out");
+  RefuseKeys(proxy, {"lod"}, "applies to CityJSON proxies; an OSGB proxy takes proxy.lod_error_m");
   ReadLodError(proxy, spec);
-  OsgbFrame frame;
-  try {
-    frame = ReadOsgbFrame(spec->path, spec->crs);
-  } catch (const InputError& error) {
-    proxy.FailAt(proxy.Has("crs") ? "crs" : "path", error.what());
-  }
-  if (!proxy.Has("crs")) spec->crs = frame.crs;
-  if (!proxy.Has("offset_m")) spec->offset_m = frame.default_offset_m;
+  TakeFrameWhereMissing(proxy, spec, [&](const std::string& crs) { return ReadOsgbFrame(spec->path, crs); });
 }
 
 // A point-cloud proxy's keys: how it is reconstructed, no up axis, unit scale or LoD, and its
 // georeference from a LAS header where the mission gives none (its CRS, its bounds' centre).
 void ReadPointCloudProxy(const JsonReader& proxy, ProxySpec* spec) {
-  for (const char* key : {"up", "unit_scale", "lod"}) {
-    if (proxy.Has(key)) proxy.FailAt(key, "does not apply to a point-cloud proxy (Z up, in its CRS): leave it out");
-  }
+  RefuseKeys(proxy, {"up", "unit_scale", "lod"}, "does not apply to a point-cloud proxy (Z up, in its CRS): leave it out");
   if (proxy.Has("reconstruction")) {
     const JsonReader reconstruction = proxy.Child("reconstruction");
     reconstruction.ExpectOnlyKeys({"method", "resolution_m", "drop_classes"});
@@ -423,7 +422,7 @@ TerrainSource ReadTerrain(const JsonReader& terrain, const fs::path& mission_dir
   terrain.ExpectOnlyKeys({"path", "resolution_m", "margin_m"});
   TerrainSource source;
   const std::string relative = terrain.String("path");
-  source.path = (fs::path(relative).is_absolute() ? fs::path(relative) : mission_dir / relative).lexically_normal();
+  source.path = ResolveBeside(mission_dir, relative);
   if (!fs::exists(source.path)) terrain.FailAt("path", "DEM file not found: " + source.path.string());
   source.resolution_m = terrain.Number("resolution_m", 0.0);
   if (!(source.resolution_m >= 0)) terrain.FailAt("resolution_m", "must be >= 0 (0 = the DEM's pixel)");
@@ -446,8 +445,7 @@ ProxySpec ReadProxy(const JsonReader& proxy, const fs::path& mission_dir) {
   ProxySpec spec;
   const std::string relative = proxy.String("path");
   if (relative.empty()) proxy.FailAt("path", "must not be empty");
-  spec.path = fs::path(relative).is_absolute() ? fs::path(relative) : (mission_dir / relative);
-  spec.path = spec.path.lexically_normal();
+  spec.path = ResolveBeside(mission_dir, relative);
   if (!fs::exists(spec.path)) proxy.FailAt("path", "mesh file not found: " + spec.path.string());
   try {
     CheckRegularFile(spec.path, "mesh file", kMaxMeshBytes);

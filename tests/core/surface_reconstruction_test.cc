@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -231,21 +233,20 @@ std::string DemosthenesHashes() {
   return out.str();
 }
 
-// Run by SameMeshInEveryProcess in child processes.
-TEST(SurfaceReconstructionTest, DISABLED_PrintDemosthenesHashes) {
-  NOOK_REQUIRE_SHARED_DATA();
-  std::cout << "hashes: " << DemosthenesHashes() << "\n";
-}
-
 TEST(SurfaceReconstructionTest, SameMeshInEveryProcess) {
   // Memory addresses differ between processes; CGAL orders unstamped handles by them (the
   // triangulations are stamped for that, see surface_reconstruction.cc).
   NOOK_REQUIRE_SHARED_DATA();
+  // In the child processes this test starts, it only prints the hashes.
+  if (std::getenv("NOOK_PRINT_RECONSTRUCTION_HASHES") != nullptr) {
+    std::cout << "hashes: " << DemosthenesHashes() << "\n";
+    return;
+  }
   const std::string expected = "hashes: " + DemosthenesHashes();
   for (int run = 0; run < 2; ++run) {
     std::string output;
-    ASSERT_EQ(testing::RunCommand(fs::read_symlink("/proc/self/exe").string() +
-                                      " --gtest_also_run_disabled_tests --gtest_filter=*DISABLED_PrintDemosthenesHashes",
+    ASSERT_EQ(testing::RunCommand("NOOK_PRINT_RECONSTRUCTION_HASHES=1 " + fs::read_symlink("/proc/self/exe").string() +
+                                      " --gtest_filter=SurfaceReconstructionTest.SameMeshInEveryProcess",
                                   &output),
               0)
         << output;
